@@ -3,14 +3,18 @@
 pyamg builds the classical (Ruge-Stuben) hierarchy; the cycle itself and the Krylov iteration
 run here in numba over flat CSR arrays. pyamg's own solve loop is Python: at 7800 unknowns its
 per-level call overhead made a V-cycle cost about 1.4 ms, three times the arithmetic
-(docs/benchmarks.md). The cycle is the one pyamg's ``ruge_stuben_solver`` defaults to: a
-V-cycle with one symmetric Gauss-Seidel sweep before and after the coarse-grid correction,
-restriction R = P^T, and the inverse (pseudo-inverse if singular) of the coarsest operator.
+(docs/benchmarks.md). The cycle: a V-cycle with one forward Gauss-Seidel sweep before and one
+backward sweep after the coarse-grid correction (pyamg's default is a symmetric sweep on each
+side; half the smoothing costs two more BiCGSTAB iterations but less time in all, session 4 of
+docs/benchmarks.md), restriction R = P^T, and the inverse (pseudo-inverse if singular) of the
+coarsest operator. The sweeps are hybrid: GS_BLOCKS contiguous row blocks relaxed in parallel,
+Gauss-Seidel inside a block and the values from before the sweep across blocks.
 
 The finest operator is passed separately at every solve, so a hierarchy built from an earlier
 matrix can precondition the current one (the PPE matrix drifts slowly from step to step).
-Everything is sequential except the row-parallel matrix-vector products, so the result does not
-depend on the thread count's scheduling: bit-identical runs.
+Nothing depends on the number of threads or their scheduling: the block count is fixed, the
+matrix-vector products are row-parallel and the dot products sum fixed chunks in a fixed order,
+so runs are bit-identical with 1 or 2 threads.
 """
 from __future__ import annotations
 
@@ -76,46 +80,91 @@ def build_hierarchy(m, max_coarse=300):
     return Hierarchy(pyamg.ruge_stuben_solver(m, max_coarse=max_coarse))
 
 
+GS_BLOCKS = 2  # fixed (not the thread count) so that results do not depend on the machine
+DOT_CHUNKS = 64
+
+
+@nb.njit(cache=True, inline="always")
+def _n_blocks(n):
+    return GS_BLOCKS if n >= 1000 else 1  # small levels: plain Gauss-Seidel
+
+
 @nb.njit(cache=True)
-def _gs(ptr, ind, dat, x, b, forward):
-    """One Gauss-Seidel sweep on A x = b (in place), forward or backward."""
+def _cross_rows(ptr, ind, cross):
+    """cross[i] = row i couples to another Gauss-Seidel block (only those rows need the
+    branch between in-block and before-the-sweep values)."""
+    n = cross.size
+    nblk = _n_blocks(n)
+    for bk in range(nblk):
+        lo = bk * n // nblk
+        hi = (bk + 1) * n // nblk
+        for i in range(lo, hi):
+            c = False
+            for q in range(ptr[i], ptr[i + 1]):
+                if ind[q] < lo or ind[q] >= hi:
+                    c = True
+            cross[i] = c
+
+
+@nb.njit(cache=True, parallel=True)
+def _gs(ptr, ind, dat, x, b, forward, xo, cross):
+    """One hybrid Gauss-Seidel sweep on A x = b (in place), forward or backward: GS_BLOCKS
+    contiguous row blocks in parallel, Gauss-Seidel within a block, across blocks the values
+    before the sweep (kept in the work array ``xo``), so the result is the same on any thread
+    count. ``cross`` from :func:`_cross_rows`."""
     n = b.size
-    for k in range(n):
-        i = k if forward else n - 1 - k
-        s = b[i]
-        d = 0.0
-        for q in range(ptr[i], ptr[i + 1]):
-            j = ind[q]
-            if j == i:
-                d += dat[q]
+    nblk = _n_blocks(n)
+    if nblk > 1:
+        xo[:n] = x
+    for bk in nb.prange(nblk):
+        lo = bk * n // nblk
+        hi = (bk + 1) * n // nblk
+        for k in range(hi - lo):
+            i = lo + k if forward else hi - 1 - k
+            s = b[i]
+            d = 0.0
+            if cross[i]:
+                for q in range(ptr[i], ptr[i + 1]):
+                    j = ind[q]
+                    if j == i:
+                        d += dat[q]
+                    elif j >= lo and j < hi:
+                        s -= dat[q] * x[j]
+                    else:
+                        s -= dat[q] * xo[j]
             else:
-                s -= dat[q] * x[j]
-        if d != 0.0:
-            x[i] = s / d
+                for q in range(ptr[i], ptr[i + 1]):
+                    j = ind[q]
+                    if j == i:
+                        d += dat[q]
+                    else:
+                        s -= dat[q] * x[j]
+            if d != 0.0:
+                x[i] = s / d
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, parallel=True)
 def _residual(ptr, ind, dat, x, b, r):
-    for i in range(b.size):
+    for i in nb.prange(b.size):
         s = b[i]
         for q in range(ptr[i], ptr[i + 1]):
             s -= dat[q] * x[ind[q]]
         r[i] = s
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, parallel=True)
 def _matvec_add(ptr, ind, dat, x, y, beta):
     """y = beta * y + M x (M rectangular CSR)."""
-    for i in range(y.size):
+    for i in nb.prange(y.size):
         s = 0.0
         for q in range(ptr[i], ptr[i + 1]):
             s += dat[q] * x[ind[q]]
         y[i] = beta * y[i] + s
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, parallel=True)
 def _matvec(ptr, ind, dat, x, y):
-    for i in range(y.size):
+    for i in nb.prange(y.size):
         s = 0.0
         for q in range(ptr[i], ptr[i + 1]):
             s += dat[q] * x[ind[q]]
@@ -133,7 +182,7 @@ def _level_operator(l, p0, i0, d0, aptr, aind, adat, apo, ano):
 
 @nb.njit(cache=True)
 def _vcycle(p0, i0, d0, rhs, out, n_levels, voff, aptr, aind, adat, apo, ano, pptr, pind, pdat, ppo, pno,
-            rptr, rind, rdat, rpo, rno, cpinv, xs, bs, rs):
+            rptr, rind, rdat, rpo, rno, cpinv, xs, bs, rs, xo, cross):
     """out = V-cycle(A) applied to rhs (zero initial guess)."""
     L = n_levels
     bs[voff[0]:voff[1]] = rhs
@@ -143,8 +192,7 @@ def _vcycle(p0, i0, d0, rhs, out, n_levels, voff, aptr, aind, adat, apo, ano, pp
         r = rs[voff[l]:voff[l + 1]]
         x[:] = 0.0
         ptr, ind, dat = _level_operator(l, p0, i0, d0, aptr, aind, adat, apo, ano)
-        _gs(ptr, ind, dat, x, b, True)
-        _gs(ptr, ind, dat, x, b, False)
+        _gs(ptr, ind, dat, x, b, True, xo, cross[voff[l]:voff[l + 1]])
         _residual(ptr, ind, dat, x, b, r)
         bc = bs[voff[l + 1]:voff[l + 2]]
         _matvec_add(rptr[rpo[l]:rpo[l + 1]], rind[rno[l]:rno[l + 1]], rdat[rno[l]:rno[l + 1]], r, bc, 0.0)
@@ -163,16 +211,23 @@ def _vcycle(p0, i0, d0, rhs, out, n_levels, voff, aptr, aind, adat, apo, ano, pp
         xc = xs[voff[l + 1]:voff[l + 2]]
         _matvec_add(pptr[ppo[l]:ppo[l + 1]], pind[pno[l]:pno[l + 1]], pdat[pno[l]:pno[l + 1]], xc, x, 1.0)
         ptr, ind, dat = _level_operator(l, p0, i0, d0, aptr, aind, adat, apo, ano)
-        _gs(ptr, ind, dat, x, b, True)
-        _gs(ptr, ind, dat, x, b, False)
+        _gs(ptr, ind, dat, x, b, False, xo, cross[voff[l]:voff[l + 1]])
     out[:] = xs[voff[0]:voff[1]]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, parallel=True)
 def _dot(a, b):
+    """a . b summed over DOT_CHUNKS fixed chunks, each in order, then the chunks in order."""
+    n = a.size
+    part = np.zeros(DOT_CHUNKS)
+    for c in nb.prange(DOT_CHUNKS):
+        s = 0.0
+        for i in range(c * n // DOT_CHUNKS, (c + 1) * n // DOT_CHUNKS):
+            s += a[i] * b[i]
+        part[c] = s
     s = 0.0
-    for i in range(a.size):
-        s += a[i] * b[i]
+    for c in range(DOT_CHUNKS):
+        s += part[c]
     return s
 
 
@@ -186,6 +241,11 @@ def _bicgstab(p0, i0, d0, b, x0, tol, maxiter, n_levels, voff, aptr, aind, adat,
     xs = np.zeros(tot)
     bs = np.zeros(tot)
     rs = np.zeros(tot)
+    xo = np.zeros(n)
+    cross = np.zeros(tot, np.bool_)
+    for l in range(n_levels - 1):
+        ptr, ind, _ = _level_operator(l, p0, i0, d0, aptr, aind, adat, apo, ano)
+        _cross_rows(ptr, ind, cross[voff[l]:voff[l + 1]])
     x = x0.copy()
     r = np.empty(n)
     v = np.zeros(n)
@@ -214,7 +274,7 @@ def _bicgstab(p0, i0, d0, b, x0, tol, maxiter, n_levels, voff, aptr, aind, adat,
             for i in range(n):
                 p[i] = r[i] + beta * (p[i] - omega * v[i])
             _vcycle(p0, i0, d0, p, ph, n_levels, voff, aptr, aind, adat, apo, ano, pptr, pind, pdat, ppo, pno,
-                    rptr, rind, rdat, rpo, rno, cpinv, xs, bs, rs)
+                    rptr, rind, rdat, rpo, rno, cpinv, xs, bs, rs, xo, cross)
             _matvec(p0, i0, d0, ph, v)
             den = _dot(r0, v)
             if den == 0.0:
@@ -227,7 +287,7 @@ def _bicgstab(p0, i0, d0, b, x0, tol, maxiter, n_levels, voff, aptr, aind, adat,
                     x[i] += alpha * ph[i]
                 break
             _vcycle(p0, i0, d0, s, sh, n_levels, voff, aptr, aind, adat, apo, ano, pptr, pind, pdat, ppo, pno,
-                    rptr, rind, rdat, rpo, rno, cpinv, xs, bs, rs)
+                    rptr, rind, rdat, rpo, rno, cpinv, xs, bs, rs, xo, cross)
             _matvec(p0, i0, d0, sh, t)
             tt = _dot(t, t)
             omega = _dot(t, s) / tt if tt > 0.0 else 0.0

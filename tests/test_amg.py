@@ -81,3 +81,54 @@ def test_repeated_solves_are_bit_identical():
     x1 = amg.bicgstab_amg(m, b, np.zeros_like(b), hier)[0]
     x2 = amg.bicgstab_amg(m, b, np.zeros_like(b), hier)[0]
     assert np.array_equal(x1, x2)
+
+
+def test_solution_does_not_depend_on_the_thread_count():
+    """Hybrid Gauss-Seidel with a fixed block count and chunked dot products: the same bits on
+    one thread as on all of them."""
+    import numba
+
+    m = _poisson(70, 40, 0.2)  # 2800 rows: the finest level is split into blocks
+    b = np.cos(np.arange(m.shape[0]) * 0.1)
+    hier = amg.build_hierarchy(m)
+    n0 = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        x1, its1, _ = amg.bicgstab_amg(m, b, np.zeros_like(b), hier)
+    finally:
+        numba.set_num_threads(n0)
+    x2, its2, _ = amg.bicgstab_amg(m, b, np.zeros_like(b), hier)
+    assert its1 == its2 and np.array_equal(x1, x2)
+
+
+def _hybrid_gs_reference(a, x, b, forward, nblk):
+    """Numpy statement of the smoother: Gauss-Seidel within each contiguous block, the values
+    from before the sweep for couplings across blocks."""
+    a = a.toarray()
+    n = b.size
+    old = x.copy()
+    for bk in range(nblk):
+        lo, hi = bk * n // nblk, (bk + 1) * n // nblk
+        order = range(lo, hi) if forward else range(hi - 1, lo - 1, -1)
+        for i in order:
+            src = np.where((np.arange(n) >= lo) & (np.arange(n) < hi), x, old)
+            s = b[i] - a[i] @ src + a[i, i] * src[i]
+            x[i] = s / a[i, i]
+    return x
+
+
+@pytest.mark.parametrize("forward", [True, False])
+def test_hybrid_gauss_seidel_sweep_is_block_gauss_seidel(forward):
+    m = _poisson(40, 30, 0.3)  # 1200 rows >= 1000: two blocks
+    b = np.sin(np.arange(m.shape[0]) * 0.21)
+    x0 = np.cos(np.arange(m.shape[0]) * 0.13)
+    x = x0.copy()
+    cross = np.zeros(b.size, np.bool_)
+    ptr, ind = m.indptr.astype(np.int32), m.indices.astype(np.int32)
+    amg._cross_rows(ptr, ind, cross)
+    assert 0 < cross.sum() < b.size  # the fast path and the coupled path are both exercised
+    amg._gs(ptr, ind, m.data, x, b, forward, np.zeros(b.size), cross)
+    ref = _hybrid_gs_reference(m, x0.copy(), b, forward, amg.GS_BLOCKS)
+    assert np.allclose(x, ref, rtol=0, atol=1e-13)
+    # and it is not plain Gauss-Seidel (the blocks really are decoupled within a sweep)
+    assert not np.allclose(x, _hybrid_gs_reference(m, x0.copy(), b, forward, 1), rtol=0, atol=1e-10)
