@@ -38,39 +38,42 @@ def _bin(x, y, radius):
 def _search(x, y, radius, cell, cstart, order, nx, ny):
     n = x.size
     r2 = radius * radius
+    # positions in cell order: the candidate loops read contiguous memory
+    xs = x[order]
+    ys = y[order]
     counts = np.zeros(n + 1, np.int64)
     for i in nb.prange(n):
         cx = cell[i] % nx
         cy = cell[i] // nx
+        xi = x[i]
+        yi = y[i]
         c = 0
         for oy in range(max(cy - 1, 0), min(cy + 2, ny)):
             for ox in range(max(cx - 1, 0), min(cx + 2, nx)):
                 cc = oy * nx + ox
                 for k in range(cstart[cc], cstart[cc + 1]):
-                    j = order[k]
-                    if j != i:
-                        dx = x[i] - x[j]
-                        dy = y[i] - y[j]
-                        if dx * dx + dy * dy < r2:
-                            c += 1
+                    dx = xi - xs[k]
+                    dy = yi - ys[k]
+                    if dx * dx + dy * dy < r2 and order[k] != i:
+                        c += 1
         counts[i + 1] = c
     start = np.cumsum(counts)
     nbr = np.empty(start[n], np.int32)
     for i in nb.prange(n):
         cx = cell[i] % nx
         cy = cell[i] // nx
+        xi = x[i]
+        yi = y[i]
         p = start[i]
         for oy in range(max(cy - 1, 0), min(cy + 2, ny)):
             for ox in range(max(cx - 1, 0), min(cx + 2, nx)):
                 cc = oy * nx + ox
                 for k in range(cstart[cc], cstart[cc + 1]):
-                    j = order[k]
-                    if j != i:
-                        dx = x[i] - x[j]
-                        dy = y[i] - y[j]
-                        if dx * dx + dy * dy < r2:
-                            nbr[p] = j
-                            p += 1
+                    dx = xi - xs[k]
+                    dy = yi - ys[k]
+                    if dx * dx + dy * dy < r2 and order[k] != i:
+                        nbr[p] = order[k]
+                        p += 1
     return start, nbr
 
 
