@@ -65,6 +65,7 @@ class SolverConfig:
     fs_threshold: float = 1.5
     fs_normal: float = 0.3
     surface_bc: str = "offset"
+    surface_offset: float = 0.5
     shifting: float = 2.0
     shifting_near_surface: bool = False
     wall_guard: bool = True
@@ -115,6 +116,8 @@ class SolverConfig:
             bad("solver", self.solver, ", ".join(ppe.SOLVERS))
         if self.surface_bc not in SURFACE_BCS:
             bad("surface_bc", self.surface_bc, ", ".join(SURFACE_BCS))
+        if not (0.0 <= self.surface_offset <= 2.0):
+            bad("surface_offset", self.surface_offset, "[0, 2] (in units of dr)")
         if not (0.5 < self.fs_threshold < 2.0):
             bad("fs_threshold", self.fs_threshold, "(0.5, 2.0)")
         if not (0.0 <= self.shifting <= 10.0):
@@ -125,7 +128,7 @@ class SolverConfig:
             bad("maxiter", self.maxiter, ">= 1")
         lim, why = self.dt_limit()
         if self.dt > lim:
-            raise ValueError(f"dt = {self.dt!r} is not allowed; allowed: dt <= {lim:.4g} s ({why})")
+            raise ValueError(f"dt = {self.dt!r} is not allowed; allowed: dt <= {lim:.6g} s ({why})")
         return self
 
 
@@ -249,11 +252,12 @@ class Solver:
         a = ops.laplacian_weights(P.x, P.y, P.vol, st, nb, gx, gy, f, inner, cfg.laplacian == "schwaiger")
         diag0 = np.zeros(P.n)
         if cfg.surface_bc == "offset":
-            ops.surface_weights(P.x, P.y, P.vol, st, nb, gx, gy, f, srows, 0.5 * cfg.dr, a, diag0)
+            ops.surface_weights(P.x, P.y, P.vol, st, nb, gx, gy, f, srows, cfg.surface_offset * cfg.dr, a, diag0)
             unknown = fr
         else:
             unknown = inner
         src = rho * div_v / dt
+        use = (P.kind == FLUID) | (sw > 0.0)
         src[srows] = 0.0
         t4 = time.perf_counter()
         tm["operators"] += t4 - t3
@@ -273,7 +277,7 @@ class Solver:
         p[unknown] = pu
         ppe.wall_pressure(p, P.kind, st, nb, w, sw, cw, wr)
         if cfg.gradient == "symmetric":
-            gpx, gpy = ops.pressure_gradient(p, P.vol, rho, st, nb, gx, gy, fr, (P.kind == FLUID) | (sw > 0.0))
+            gpx, gpy = ops.pressure_gradient(p, P.vol, rho, st, nb, gx, gy, fr, use)
         else:
             gpx, gpy = ops.corrected_gradient(p / rho, P.x, P.y, P.vol, st, nb, gx, gy, f, fr)
         P.vx[fr] -= gpx[fr] * dt

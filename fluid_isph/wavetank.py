@@ -43,6 +43,7 @@ class WaveTankConfig:
     tol: float = 1e-8
     laplacian: str = "schwaiger"
     shifting: float = 2.0
+    surface_offset: float = 0.5
     gauges: tuple = (0.5, 1.0, 1.5, 2.0)
     runup_band: float = 2.0
 
@@ -64,7 +65,8 @@ class WaveTankConfig:
     def solver_config(self):
         u_ref = solitary_celerity(self.H, self.depth_eff)
         return SolverConfig(dr=self.dr, dt=self.dt, adaptive=self.adaptive, h_ratio=self.h_ratio, solver=self.solver, tol=self.tol,
-                            laplacian=self.laplacian, shifting=self.shifting, u_ref=u_ref)
+                            laplacian=self.laplacian, shifting=self.shifting, u_ref=u_ref,
+                            surface_offset=self.surface_offset)
 
     def validate(self):
         """Raise ValueError naming the parameter, its value and the allowed range (no compute)."""

@@ -42,10 +42,10 @@ def read_csv(path):
      "error: --dr = 0.016 is not allowed; it must divide --depth (0.2) into a whole number of particle layers "
      "(0.2/0.016 = 12.5; e.g. --dr 0.01667 or 0.01538)"),
     (["--dt", "0"], "error: --dt = 0.0 is not allowed; it must be a finite number > 0"),
-    (["--dt", "0.01"], "error: dt = 0.01 is not allowed; allowed: dt <= 0.001399 s "
+    (["--dt", "0.01"], "error: dt = 0.01 is not allowed; allowed: dt <= 0.00139899 s "
      "(CFL limit 0.25 h/u_ref with h = 0.0096 m, u_ref = 1.716 m/s)"),
     (["--dt", "fast"], "error: --dt = 'fast' is not allowed; it must be a number > 0 [s] or 'auto'"),
-    (["--dt", "auto", "--dt-max", "0.01"], "error: --dt-max = 0.01 is not allowed; allowed: (0, 0.001399] s "
+    (["--dt", "auto", "--dt-max", "0.01"], "error: --dt-max = 0.01 is not allowed; allowed: (0, 0.00139899] s "
      "(CFL limit 0.25 h/u_ref with h = 0.0096 m, u_ref = 1.716 m/s)"),
     (["--dt", "auto", "--dt-max", "-1"], "error: --dt-max = -1.0 is not allowed; it must be a finite number > 0"),
     (["--dt", "5e-4", "--dt-max", "1e-3"], "error: --dt-max is only allowed with --dt auto"),

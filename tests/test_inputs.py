@@ -30,7 +30,7 @@ def test_case_bad_input(argv, message, capsys):
 def test_dt_beyond_cfl_limit(capsys):
     code, text = err(["--depth", "0.3", "--dr", "0.01", "--dt", "0.01"], capsys)
     assert code == 1
-    assert text == ("error: dt = 0.01 is not allowed; allowed: dt <= 0.001749 s "
+    assert text == ("error: dt = 0.01 is not allowed; allowed: dt <= 0.00174874 s "
                     "(CFL limit 0.25 h/u_ref with h = 0.012 m, u_ref = 1.716 m/s)")
 
 
@@ -68,3 +68,30 @@ def test_tank_builder_checks():
     f = P.fluid
     assert f.size == 33 * 7
     assert abs(P.x[P.members("right")].min() - (0.99 + 0.015)) < 1e-12
+
+
+def test_surface_offset_out_of_range_is_refused():
+    with pytest.raises(ValueError, match=r"^surface_offset = 2\.5 is not allowed; allowed: \[0, 2\] \(in units of dr\)$"):
+        SolverConfig(dr=0.01, surface_offset=2.5).validate()
+
+
+@pytest.mark.filterwarnings("ignore:tank too short")  # a short tank is enough for a resting column
+def test_surface_offset_places_the_zero_pressure_level():
+    """A resting column from a hydrostatic start: the free-surface rows put p = 0 at the offset
+    above the top particles, so the pressure of the top layer is rho g (offset dr) and moves with
+    it (0.5 dr: the lattice's own surface)."""
+    import numpy as np
+    from fluid_isph.wavetank import WaveTank, WaveTankConfig
+
+    tops = {}
+    for off in (0.5, 0.6):
+        tank = WaveTank(WaveTankConfig(length=0.4, depth=0.1, dr=0.01, H_over_h=0.1, wall="fixed", wall_travel=0.0,
+                                       dt=1e-3, surface_offset=off, gauges=(0.2,)))
+        tank.paddle.position = lambda t: 0.0 * t
+        tank.paddle.velocity = lambda t: 0.0 * t
+        tank.step(0.0, 0.0)
+        P, fr = tank.P, tank.solver.fluid_rows
+        top = fr[(P.y[fr] > 0.1 - 0.01) & (np.abs(P.x[fr] - 0.2) < 0.05)]
+        tops[off] = float(np.mean(P.p[top])) / (1000 * 9.81 * 0.01)
+    assert tops[0.5] == pytest.approx(0.5, abs=0.03)
+    assert tops[0.6] == pytest.approx(0.6, abs=0.03)

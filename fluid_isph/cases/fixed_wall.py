@@ -145,7 +145,7 @@ def make_config(args):
     if auto:
         lim, why = cfg.solver_config().dt_limit()
         if args.dt_max is not None and args.dt_max > lim:
-            raise ValueError(f"--dt-max = {args.dt_max!r} is not allowed; allowed: (0, {lim:.4g}] s ({why})")
+            raise ValueError(f"--dt-max = {args.dt_max!r} is not allowed; allowed: (0, {lim:.6g}] s ({why})")
         cfg.adaptive, cfg.dt = True, lim if args.dt_max is None else args.dt_max
     return cfg
 
