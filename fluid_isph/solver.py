@@ -257,7 +257,6 @@ class Solver:
         else:
             unknown = inner
         src = rho * div_v / dt
-        use = (P.kind == FLUID) | (sw > 0.0)
         src[srows] = 0.0
         t4 = time.perf_counter()
         tm["operators"] += t4 - t3
@@ -277,7 +276,7 @@ class Solver:
         p[unknown] = pu
         ppe.wall_pressure(p, P.kind, st, nb, w, sw, cw, wr)
         if cfg.gradient == "symmetric":
-            gpx, gpy = ops.pressure_gradient(p, P.vol, rho, st, nb, gx, gy, fr, use)
+            gpx, gpy = ops.pressure_gradient(p, P.vol, rho, st, nb, gx, gy, fr, (P.kind == FLUID) | (sw > 0.0))
         else:
             gpx, gpy = ops.corrected_gradient(p / rho, P.x, P.y, P.vol, st, nb, gx, gy, f, fr)
         P.vx[fr] -= gpx[fr] * dt
