@@ -337,7 +337,7 @@ def laplacian_weights(x, y, vol, start, nbr, gx, gy, f, rows, schwaiger):
 
 
 @nb.njit(cache=True, parallel=True)
-def surface_weights(x, y, vol, start, nbr, gx, gy, f, rows, delta, a, diag):
+def surface_weights(x, y, vol, start, nbr, gx, gy, f, rows, delta, a, diag, scale=1.0):
     """Free-surface rows of the PPE: p = 0 on the surface half a spacing outside the particle.
 
     The dynamic condition (zero pressure at the free surface) is imposed at
@@ -345,10 +345,12 @@ def surface_weights(x, y, vol, start, nbr, gx, gy, f, rows, delta, a, diag):
     corrected gradient grad p_i = L_i sum_j V_j (p_j - p_i) grad_i W_ij. Written in the generic
     row form diag_i p_i + sum_j a_ij (p_i - p_j) = 0 (diag_i = -1). Particles without a usable
     normal or correction matrix fall back to the plain Dirichlet value p_i = 0 (Lee et al. 2008).
+    The row is multiplied by ``scale`` (same solution; the solver passes 1/delta^2, the size of
+    the Laplacian rows, see :class:`fluid_isph.solver.Solver`).
     """
     for ii in nb.prange(rows.size):
         i = rows[ii]
-        diag[i] = -1.0
+        diag[i] = -scale
         b00, b01, b10, b11, s0, s1, _, _ = _moments(i, x, y, vol, start, nbr, gx, gy, f)
         det = b00 * b11 - b01 * b10
         sn = np.sqrt(s0 * s0 + s1 * s1)
@@ -359,7 +361,7 @@ def surface_weights(x, y, vol, start, nbr, gx, gy, f, rows, delta, a, diag):
                 ny = -s1 / sn
                 lgx = (b11 * gx[k] - b01 * gy[k]) / det
                 lgy = (-b10 * gx[k] + b00 * gy[k]) / det
-                a[k] = delta * vol[nbr[k]] * (nx * lgx + ny * lgy)
+                a[k] = scale * delta * vol[nbr[k]] * (nx * lgx + ny * lgy)
             else:
                 a[k] = 0.0
 

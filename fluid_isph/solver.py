@@ -41,6 +41,7 @@ class SimulationError(RuntimeError):
 LAPLACIANS = ("plain", "schwaiger")
 GRADIENTS = ("symmetric", "corrected", "mps")
 SURFACE_BCS = ("offset", "dirichlet")
+SURFACE_ROW_SCALE = 1.0  # free-surface PPE rows are multiplied by this / delta^2 (Solver.step)
 CFL_MAX = 0.25
 VISCOUS_MAX = 0.125
 
@@ -255,7 +256,11 @@ class Solver:
         a = ops.laplacian_weights(P.x, P.y, P.vol, st, nb, gx, gy, f, inner, cfg.laplacian == "schwaiger")
         diag0 = np.zeros(P.n)
         if cfg.surface_bc == "offset":
-            ops.surface_weights(P.x, P.y, P.vol, st, nb, gx, gy, f, srows, cfg.surface_offset * cfg.dr, a, diag0)
+            delta = cfg.surface_offset * cfg.dr
+            # rows over delta^2, the Laplacian rows' size: unscaled, one particle changing class
+            # spoilt the AMG hierarchy that the next steps reuse (docs/benchmarks.md, session 7)
+            scale = SURFACE_ROW_SCALE / (delta if delta > 0 else cfg.dr) ** 2
+            ops.surface_weights(P.x, P.y, P.vol, st, nb, gx, gy, f, srows, delta, a, diag0, scale)
             unknown = fr
         else:
             unknown = inner
