@@ -31,9 +31,16 @@ __all__ = ["Scenario", "ScenarioError", "load_scenario", "parse_scenario", "reso
 MAX_WAVE_RATIO = 0.78  # solitary-wave breaking limit (fluid_isph.theory.MAX_WAVE_RATIO)
 SOLVERS = ("direct", "bicgstab", "gmres", "amg")  # fluid_isph.ppe.SOLVERS
 LAPLACIANS = ("plain", "schwaiger")  # fluid_isph.solver.LAPLACIANS
+GRADIENTS = ("symmetric", "corrected", "mps")  # fluid_isph.solver.GRADIENTS
 PADDLES = ("goring", "rayleigh")  # fluid_isph.wavemaker.PADDLE_KINDS
 SCHEMES = ("explicit", "implicit")  # cosim.coupling
 ACCELERATIONS = ("constant", "aitken", "iqn-ils")  # cosim.coupling.ACCELERATIONS
+
+
+# [fluid] keys added after the first release, with their defaults: a scenario that leaves them
+# at the default keeps its earlier sweep digest (cosim.sweep.scenario_digest)
+LATER_FLUID_KEYS = {"gradient": "symmetric", "shifting": 2.0, "shifting_near_surface": False,
+                    "shifting_vfloor": 0.0, "surface_offset": 0.5}
 
 
 class ScenarioError(ValueError):
@@ -87,6 +94,11 @@ class FluidSection(_Section):
     solver: Literal[SOLVERS] = "amg"
     tol: float = Field(1e-8, gt=0.0, lt=1.0, allow_inf_nan=False)
     laplacian: Literal[LAPLACIANS] = "schwaiger"
+    gradient: Literal[GRADIENTS] = "symmetric"
+    shifting: float = Field(2.0, ge=0.0, le=10.0, allow_inf_nan=False)
+    shifting_near_surface: bool = False
+    shifting_vfloor: float = Field(0.0, ge=0.0, le=10.0, allow_inf_nan=False)
+    surface_offset: float = Field(0.5, ge=0.0, le=2.0, allow_inf_nan=False)
     surrogate: Optional[SurrogateSection] = None
 
 
@@ -500,7 +512,8 @@ def wave_tank_config(sc: Scenario):
     kw = dict(length=sc.tank.length, depth=sc.tank.depth, H_over_h=sc.wave.H_over_h, dr=sc.fluid.dr,
               dt=sc.fluid.dt, t_end=sc.run.t_end, wall=sc.tank.wall, wall_travel=sc.tank.wall_travel,
               paddle=sc.wave.paddle, h_ratio=sc.fluid.h_ratio, solver=sc.fluid.solver, tol=sc.fluid.tol,
-              laplacian=sc.fluid.laplacian, gauges=tuple(sc.tank.gauges))
+              laplacian=sc.fluid.laplacian, gauges=tuple(sc.tank.gauges),
+              **{k: getattr(sc.fluid, k) for k in LATER_FLUID_KEYS})
     if sc.fluid.model == "surrogate":
         kw.update((sc.fluid.surrogate or SurrogateSection()).model_dump())
     return WaveTankConfig(**kw)

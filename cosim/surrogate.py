@@ -53,6 +53,11 @@ class WaveTankConfig:
     tol: float = 1e-8
     laplacian: str = "schwaiger"
     gauges: tuple = (0.5, 1.0, 1.5, 2.0)
+    gradient: str = "symmetric"  # the ISPH numerics below are accepted and unused, like h_ratio
+    shifting: float = 2.0
+    shifting_near_surface: bool = False
+    shifting_vfloor: float = 0.0
+    surface_offset: float = 0.5
     # surrogate options
     amplitude: float = 1.8
     t_peak: float = 2.2

@@ -35,6 +35,11 @@ def problems_of(data, base=Path("/tmp")):
     ({"tank": {"wall_travel": -1.0}}, "[tank] wall_travel = -1.0 is out of range: it must be >= 0"),
     ({"fluid": {"solver": "cg"}},
      "[fluid] solver = \"cg\" is not allowed; allowed values: 'direct', 'bicgstab', 'gmres' or 'amg'"),
+    ({"fluid": {"gradient": "min"}},
+     "[fluid] gradient = \"min\" is not allowed; allowed values: 'symmetric', 'corrected' or 'mps'"),
+    ({"fluid": {"shifting_vfloor": 20.0}}, "[fluid] shifting_vfloor = 20.0 is out of range: it must be <= 10"),
+    ({"fluid": {"shifting_near_surface": 1}},
+     "[fluid] shifting_near_surface = 1 has the wrong type: expected a boolean (true/false), got integer"),
     ({"coupling": {"scheme": "semi-implicit"}},
      "[coupling] scheme = \"semi-implicit\" is not allowed; allowed values: 'explicit' or 'implicit'"),
     ({"structure": {"parameters": {}}}, "[structure] missing required key 'fmu'"),
@@ -188,3 +193,26 @@ def test_examples_are_valid(tmp_path):
             continue
         proc = run_master([ex, "--check"], timeout=300, SEAWALL_FMU_CACHE=str(tmp_path / "cache"))
         assert proc.returncode == 0, (ex.name, proc.stderr)
+
+
+def test_later_fluid_keys_reach_the_solver_and_leave_earlier_sweep_digests_unchanged():
+    """[fluid] gradient / shifting / shifting_near_surface / shifting_vfloor / surface_offset (added
+    in session 7) reach the solver's configuration. A scenario that leaves them at their defaults
+    keeps the sweep digest it had before they existed, so a resumed sweep does not rerun its
+    completed cases: the value below was computed on commit 56a359c, before the keys."""
+    from cosim.config import wave_tank_config
+    from cosim.sweep import scenario_digest
+
+    base = {"tank": {"wall": "fixed"}, "fluid": {"dr": 0.02, "dt": 1e-3}}
+    sc = parse_scenario(base, Path("."))
+    assert scenario_digest(sc) == "68ccbad3799788832c48b0358a1ba831765630b99f432759d1990d5abce996f3"
+    explicit = parse_scenario({**base, "fluid": {**base["fluid"], "gradient": "symmetric", "shifting": 2.0,
+                                                 "shifting_near_surface": False, "shifting_vfloor": 0.0,
+                                                 "surface_offset": 0.5}}, Path("."))
+    assert scenario_digest(explicit) == scenario_digest(sc)
+    opts = {"gradient": "mps", "shifting": 1.0, "shifting_near_surface": True, "shifting_vfloor": 0.5,
+            "surface_offset": 0.4}
+    other = parse_scenario({**base, "fluid": {**base["fluid"], **opts}}, Path("."))
+    assert scenario_digest(other) != scenario_digest(sc)
+    solver_cfg = wave_tank_config(other).solver_config()
+    assert {k: getattr(solver_cfg, k) for k in opts} == opts
