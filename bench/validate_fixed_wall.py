@@ -450,7 +450,11 @@ def main(argv=None):
     if len(Rs) >= 3 and None not in Rs[-3:]:
         d1, d2 = abs(Rs[-3] - Rs[-2]), abs(Rs[-2] - Rs[-1])
         ratio = study[-3]["dr"] / study[-2]["dr"]
-        if d1 > 0 and d2 > 0:
+        if (Rs[-2] - Rs[-3]) * (Rs[-1] - Rs[-2]) < 0:
+            md.append("\nThe three finest R/h are not monotone in dr: no Richardson order or extrapolation (the "
+                      "sequence is not in the asymptotic range, or its changes are within the runup's run-to-run "
+                      "scatter).")
+        elif d1 > 0 and d2 > 0:
             p = math.log(d1 / d2) / math.log(ratio)
             md.append(f"\nRichardson (reference-free) order from the three finest: log(abs(R1-R2)/abs(R2-R3))/log({ratio:g}) "
                       f"= {p:.2f}; extrapolated R/h = {Rs[-1] + (Rs[-1] - Rs[-2]) / (ratio ** p - 1):.4f}.")
