@@ -7,7 +7,7 @@ from fluid_isph.solver import Solver, SolverConfig
 
 
 def _one_step(dr=0.02, solver="direct"):
-    """One step of the standing-wave tank from rest; returns the solver and the PPE system."""
+    """The first step of the standing-wave tank (flat surface); returns the solver and its PPE system."""
     P, _ = build(dr, 0.02)
     s = Solver(P, SolverConfig(dr=dr, dt=5e-4, solver=solver))
     got = []
