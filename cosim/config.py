@@ -37,10 +37,9 @@ SCHEMES = ("explicit", "implicit")  # cosim.coupling
 ACCELERATIONS = ("constant", "aitken", "iqn-ils")  # cosim.coupling.ACCELERATIONS
 
 
-# [fluid] keys added after the first release, with their defaults: a scenario that leaves them
-# at the default keeps its earlier sweep digest (cosim.sweep.scenario_digest)
-LATER_FLUID_KEYS = {"gradient": "symmetric", "shifting": 2.0, "shifting_near_surface": False,
-                    "shifting_vfloor": 0.0, "surface_offset": 0.5}
+# [fluid] keys added after the first release: a scenario that leaves them at their FluidSection
+# defaults keeps its earlier sweep digest (cosim.sweep.scenario_digest)
+LATER_FLUID_KEYS = ("gradient", "shifting", "shifting_near_surface", "shifting_vfloor", "surface_offset")
 
 
 class ScenarioError(ValueError):

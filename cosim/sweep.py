@@ -191,11 +191,11 @@ def _file_digest(path: Path) -> str:
 
 def scenario_digest(sc) -> str:
     """sha256 of the resolved scenario (minus the keys the sweep sets) and the FMU's identity."""
-    from .config import LATER_FLUID_KEYS
+    from .config import LATER_FLUID_KEYS, FluidSection
 
     d = sc.resolved_dict()
-    for k, default in LATER_FLUID_KEYS.items():  # digests of scenarios from before these keys existed
-        if d["fluid"].get(k) == default:
+    for k in LATER_FLUID_KEYS:  # digests of scenarios from before these keys existed
+        if d["fluid"].get(k) == FluidSection.model_fields[k].default:
             del d["fluid"][k]
     d["output"].pop("dir", None)
     d["run"].pop("progress", None)
