@@ -41,39 +41,45 @@ def _search(x, y, radius, cell, cstart, order, nx, ny):
     # positions in cell order: the candidate loops read contiguous memory
     xs = x[order]
     ys = y[order]
+    # one distance pass: each particle writes into room for all its candidates (the 3 x 3
+    # cells around it), then the lists are packed; a counting pass first cost a second sweep
+    room = np.zeros(n + 1, np.int64)
+    for i in nb.prange(n):
+        cx = cell[i] % nx
+        cy = cell[i] // nx
+        x0 = max(cx - 1, 0)
+        x1 = min(cx + 2, nx)
+        c = 0
+        for oy in range(max(cy - 1, 0), min(cy + 2, ny)):
+            c += cstart[oy * nx + x1] - cstart[oy * nx + x0]
+        room[i + 1] = c
+    room = np.cumsum(room)
+    tmp = np.empty(room[n], np.int32)
     counts = np.zeros(n + 1, np.int64)
     for i in nb.prange(n):
         cx = cell[i] % nx
         cy = cell[i] // nx
+        x0 = max(cx - 1, 0)
+        x1 = min(cx + 2, nx)
         xi = x[i]
         yi = y[i]
-        c = 0
+        p = room[i]
         for oy in range(max(cy - 1, 0), min(cy + 2, ny)):
-            for ox in range(max(cx - 1, 0), min(cx + 2, nx)):
-                cc = oy * nx + ox
-                for k in range(cstart[cc], cstart[cc + 1]):
-                    dx = xi - xs[k]
-                    dy = yi - ys[k]
-                    if dx * dx + dy * dy < r2 and order[k] != i:
-                        c += 1
-        counts[i + 1] = c
+            # the cells of one row of the stencil are contiguous in cell order
+            for k in range(cstart[oy * nx + x0], cstart[oy * nx + x1]):
+                dx = xi - xs[k]
+                dy = yi - ys[k]
+                if dx * dx + dy * dy < r2 and order[k] != i:
+                    tmp[p] = order[k]
+                    p += 1
+        counts[i + 1] = p - room[i]
     start = np.cumsum(counts)
     nbr = np.empty(start[n], np.int32)
     for i in nb.prange(n):
-        cx = cell[i] % nx
-        cy = cell[i] // nx
-        xi = x[i]
-        yi = y[i]
-        p = start[i]
-        for oy in range(max(cy - 1, 0), min(cy + 2, ny)):
-            for ox in range(max(cx - 1, 0), min(cx + 2, nx)):
-                cc = oy * nx + ox
-                for k in range(cstart[cc], cstart[cc + 1]):
-                    dx = xi - xs[k]
-                    dy = yi - ys[k]
-                    if dx * dx + dy * dy < r2 and order[k] != i:
-                        nbr[p] = order[k]
-                        p += 1
+        q = room[i]
+        for k in range(start[i], start[i + 1]):
+            nbr[k] = tmp[q]
+            q += 1
     return start, nbr
 
 
