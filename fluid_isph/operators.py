@@ -12,6 +12,13 @@ from .kernels import kernel_dw, kernel_w
 DIV_R_BULK = 2.0  # div r in the 2-D bulk (Eq. 13)
 
 
+@nb.njit(cache=True, inline="always")
+def _pair(dx, dy, r2, r, h, kernel, eta2):
+    """W_ij, grad_i W_ij and f_ij of one pair at distance r (0 < r < 2h)."""
+    d = kernel_dw(r, h, kernel) / r
+    return kernel_w(r, h, kernel), d * dx, d * dy, d * r2 / (r2 + eta2)
+
+
 @nb.njit(cache=True, parallel=True)
 def pair_kernels(x, y, start, nbr, h, kernel, eta2):
     """Per-pair W_ij, grad_i W_ij (gx, gy) and f_ij = r_ij . grad_i W_ij / (r_ij^2 + eta^2)."""
@@ -28,12 +35,54 @@ def pair_kernels(x, y, start, nbr, h, kernel, eta2):
             r2 = dx * dx + dy * dy
             r = np.sqrt(r2)
             if r < 2.0 * h and r > 0.0:
-                w[k] = kernel_w(r, h, kernel)
-                d = kernel_dw(r, h, kernel) / r
-                gx[k] = d * dx
-                gy[k] = d * dy
-                f[k] = d * r2 / (r2 + eta2)
+                w[k], gx[k], gy[k], f[k] = _pair(dx, dy, r2, r, h, kernel, eta2)
     return w, gx, gy, f
+
+
+@nb.njit(cache=True, parallel=True)
+def support_pairs(x, y, start, nbr, h, kernel, eta2):
+    """The pairs of a neighbour list that lie inside the kernel support (0 < r < 2h), in the
+    list's order, with their W_ij, grad_i W_ij and f_ij: (start, nbr, w, gx, gy, f).
+
+    The list is built with a skin so that it still holds every pair after the predictor;
+    the skin's pairs carry W = 0 and were a quarter of the pairs every later operator of
+    the step and the PPE assembly looped over."""
+    n = x.size
+    cnt = np.zeros(n + 1, np.int64)
+    lim = 2.0 * h
+    lim2 = lim * lim
+    for i in nb.prange(n):
+        c = 0
+        for k in range(start[i], start[i + 1]):
+            j = nbr[k]
+            dx = x[i] - x[j]
+            dy = y[i] - y[j]
+            r2 = dx * dx + dy * dy
+            if r2 < lim2 and r2 > 0.0 and np.sqrt(r2) < lim:  # r2 < lim2 follows from r < lim
+                c += 1
+        cnt[i + 1] = c
+    st = np.cumsum(cnt)
+    m = st[n]
+    nb2 = np.empty(m, np.int32)
+    w = np.empty(m)
+    gx = np.empty(m)
+    gy = np.empty(m)
+    f = np.empty(m)
+    for i in nb.prange(n):
+        p = st[i]
+        for k in range(start[i], start[i + 1]):
+            j = nbr[k]
+            dx = x[i] - x[j]
+            dy = y[i] - y[j]
+            r2 = dx * dx + dy * dy
+            if r2 >= lim2 or r2 == 0.0:
+                continue
+            r = np.sqrt(r2)
+            if r < lim:
+                nb2[p] = j
+                w[p], gx[p], gy[p], f[p] = _pair(dx, dy, r2, r, h, kernel, eta2)
+                p += 1
+    return st, nb2, w, gx, gy, f
 
 
 @nb.njit(cache=True, parallel=True)
@@ -191,6 +240,7 @@ def viscous_term(x, y, vx, vy, vol, nu, start, nbr, h, kernel, eta2, rows):
     """
     ax = np.zeros(x.size)
     ay = np.zeros(x.size)
+    lim2 = (2.0 * h) * (2.0 * h)
     for ii in nb.prange(rows.size):
         i = rows[ii]
         sx = 0.0
@@ -200,8 +250,8 @@ def viscous_term(x, y, vx, vy, vol, nu, start, nbr, h, kernel, eta2, rows):
             dx = x[i] - x[j]
             dy = y[i] - y[j]
             r2 = dx * dx + dy * dy
-            r = np.sqrt(r2)
-            if r < 2.0 * h and r > 0.0:
+            if r2 < lim2 and r2 > 0.0:  # the pairs of the skin are skipped before the root
+                r = np.sqrt(r2)
                 c = 2.0 * nu * vol[j] * kernel_dw(r, h, kernel) * r / (r2 + eta2)
                 sx += c * (vx[i] - vx[j])
                 sy += c * (vy[i] - vy[j])

@@ -204,8 +204,7 @@ class Solver:
         self.wall_ay = np.zeros(particles.n)
         self.last = {}
         self.is_surface = np.zeros(particles.n, bool)
-        self._nl = None
-        self._pairs = None
+        self._support = None  # the last step's pairs inside the kernel support (wall force)
         self.guard_hits = 0
 
     # -- wall kinematics -------------------------------------------------------------
@@ -265,8 +264,7 @@ class Solver:
         t3 = time.perf_counter()
         tm["neighbours"] += t3 - t2
 
-        st, nb = nl.start, nl.nbr
-        w, gx, gy, f = ops.pair_kernels(P.x, P.y, st, nb, h, self.kernel_id, eta2)
+        st, nb, w, gx, gy, f = ops.support_pairs(P.x, P.y, nl.start, nl.nbr, h, self.kernel_id, eta2)
         div_r, s_x, s_y = ops.position_divergence(P.x, P.y, P.vol, st, nb, gx, gy, fr)
         surf = ops.free_surface(div_r, s_x, s_y, h, fr, cfg.fs_threshold, cfg.fs_normal)
         sw, cw, gvx, gvy = ppe.wall_extrapolation(P.vx, P.vy, P.x, P.y, P.p, P.kind, P.nx, P.ny, self.wall_ax,
@@ -291,7 +289,7 @@ class Solver:
         else:
             unknown = inner
         src = rho * div_v / dt
-        near = ops.near_surface(surf, st, nb, fr) if (cfg.gradient == "mps" or cfg.shifting_near_surface
+        near = ops.near_surface(surf, nl.start, nl.nbr, fr) if (cfg.gradient == "mps" or cfg.shifting_near_surface
                                                       or cfg.density_relax > 0.0) else None
         if cfg.density_relax > 0.0:
             src += density_relaxation(P.vol, st, nb, w, fr[~near[fr]], self._w0, self._n0, cfg.density_relax, rho, dt)
@@ -331,12 +329,11 @@ class Solver:
             P.x[fr] += dx[fr]
             P.y[fr] += dy[fr]
         if cfg.wall_guard:
-            self.guard_hits += ops.wall_guard(P.x, P.y, P.vx, P.vy, P.kind, P.nx, P.ny, P.face, st, nb, fr,
+            self.guard_hits += ops.wall_guard(P.x, P.y, P.vx, P.vy, P.kind, P.nx, P.ny, P.face, nl.start, nl.nbr, fr,
                                               1.5 * cfg.dr)
         P.p[:] = p
         self.is_surface = surf
-        self._nl = nl
-        self._pairs = (w, gx, gy, f)
+        self._support = (st, nb, gx, gy)
         # fixed steps: time from the step count (no accumulated round-off)
         self.t = (self.n_step + 1) * dt if not cfg.adaptive else self.t + dt
         self.n_step += 1
@@ -363,9 +360,9 @@ class Solver:
     def wall_force(self, name, members=None):
         """Eq. 14 force (Fx, Fy) on the named wall set (or on explicit particle indices
         ``members``) at the last step [N/m]."""
-        if self._nl is None:
+        if self._support is None:
             return 0.0, 0.0
         P = self.P
-        _, gx, gy, _ = self._pairs
+        st, nb, gx, gy = self._support
         members = P.members(name).astype(np.int64) if members is None else np.asarray(members, np.int64)
-        return ops.wall_force(P.p, P.vol, P.mass, self.cfg.rho, self._nl.start, self._nl.nbr, gx, gy, members, P.kind, FLUID)
+        return ops.wall_force(P.p, P.vol, P.mass, self.cfg.rho, st, nb, gx, gy, members, P.kind, FLUID)

@@ -249,7 +249,7 @@ class WaveTank:
         for k, (d, v) in st.motions.items():
             s.motions[k].disp, s.motions[k].vel = d.copy(), v.copy()
         s.is_surface = st.is_surface.copy()
-        s._nl = None
+        s._support = None
 
     def write_vtk(self, path):
         """Particle snapshot as a VTK unstructured grid of vertices (ParaView)."""
