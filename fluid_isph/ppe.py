@@ -90,7 +90,6 @@ def wall_extrapolation(vx, vy, x, y, p_prev, kind, nx, ny, ax, ay, gy, start, nb
     return sw, cw, gvx, gvy
 
 
-@nb.njit(cache=True, parallel=True)
 def assemble(start, nbr, a, w, kind, uidx, rows, sw, cw, src, diag0):
     """CSR arrays of M p = b for rows diag0_i p_i + sum_j a_ij (p_i - p_j) = src_i.
 
@@ -99,10 +98,18 @@ def assemble(start, nbr, a, w, kind, uidx, rows, sw, cw, src, diag0):
     extrapolation; M and b are negated so that M has a positive diagonal.
 
     ``rows`` lists the particle index of each unknown; ``uidx`` maps particles to unknowns
-    (-1 for free-surface, wall and inactive particles). Duplicates are left for scipy to sum.
+    (-1 for free-surface, wall and inactive particles). A fluid unknown reached more than once
+    in a row (directly and through walls' extrapolations) gets one entry, its contributions
+    summed in the order met: duplicates were an eighth of the entries that every product and
+    smoothing sweep of the solve reads. The diagonal comes first in each row.
     """
+    return _assemble(start, nbr, a, w, kind, uidx, rows, sw, cw, src, diag0, max(1, min(nb.get_num_threads(), rows.size)))
+
+
+@nb.njit(cache=True, parallel=True)
+def _assemble(start, nbr, a, w, kind, uidx, rows, sw, cw, src, diag0, nchunk):
     nu = rows.size
-    cnt = np.zeros(nu + 1, np.int64)
+    room = np.zeros(nu + 1, np.int64)
     for r in nb.prange(nu):
         i = rows[r]
         c = 1
@@ -118,39 +125,78 @@ def assemble(start, nbr, a, w, kind, uidx, rows, sw, cw, src, diag0):
                     f = nbr[k2]
                     if kind[f] == FLUID and uidx[f] >= 0 and w[k2] > 0.0:
                         c += 1
-        cnt[r + 1] = c
-    indptr = np.cumsum(cnt)
-    data = np.empty(indptr[nu])
-    indices = np.empty(indptr[nu], np.int32)
+        room[r + 1] = c
+    room = np.cumsum(room)
+    tdata = np.empty(room[nu])
+    tind = np.empty(room[nu], np.int32)
+    used = np.zeros(nu + 1, np.int64)
     b = np.empty(nu)
-    for r in nb.prange(nu):
-        i = rows[r]
-        p = indptr[r] + 1
-        diag = diag0[i]
-        rhs = src[i]
-        for k in range(start[i], start[i + 1]):
-            ak = a[k]
-            if ak == 0.0:
+    # slot of each column in the row being filled (owner = the row it belongs to), one table
+    # per chunk of rows; the chunks run in parallel, a row's entries do not depend on them
+    owner = np.full((nchunk, nu), -1, np.int64)
+    slot = np.empty((nchunk, nu), np.int64)
+    for c in nb.prange(nchunk):
+        for r in range(c * nu // nchunk, (c + 1) * nu // nchunk):
+            i = rows[r]
+            p0 = room[r]
+            p = p0 + 1
+            tdata[p0] = 0.0
+            tind[p0] = r
+            diag = diag0[i]
+            rhs = src[i]
+            walls = False
+            for k in range(start[i], start[i + 1]):  # direct fluid neighbours: each once
+                ak = a[k]
+                if ak == 0.0:
+                    continue
+                j = nbr[k]
+                diag += ak
+                if kind[j] == FLUID:
+                    if uidx[j] >= 0:
+                        tdata[p] = ak
+                        tind[p] = uidx[j]
+                        p += 1
+                elif sw[j] > 0.0:
+                    walls = True
+            if not walls:
+                tdata[p0] -= diag
+                used[r + 1] = p - p0
+                b[r] = -rhs
                 continue
-            j = nbr[k]
-            diag += ak
-            if kind[j] == FLUID:
-                if uidx[j] >= 0:
-                    data[p] = ak
-                    indices[p] = uidx[j]
-                    p += 1
-            elif sw[j] > 0.0:
+            for q in range(p0, p):  # the row so far, to merge the walls' contributions into
+                owner[c, tind[q]] = r
+                slot[c, tind[q]] = q
+            for k in range(start[i], start[i + 1]):
+                ak = a[k]
+                j = nbr[k]
+                if ak == 0.0 or kind[j] == FLUID or sw[j] <= 0.0:
+                    continue
                 rhs += ak * cw[j]
                 inv = ak / sw[j]
                 for k2 in range(start[j], start[j + 1]):
                     f = nbr[k2]
                     if kind[f] == FLUID and uidx[f] >= 0 and w[k2] > 0.0:
-                        data[p] = inv * w[k2]
-                        indices[p] = uidx[f]
-                        p += 1
-        data[indptr[r]] = -diag
-        indices[indptr[r]] = r
-        b[r] = -rhs
+                        u = uidx[f]
+                        if owner[c, u] == r:
+                            tdata[slot[c, u]] += inv * w[k2]
+                        else:
+                            owner[c, u] = r
+                            slot[c, u] = p
+                            tdata[p] = inv * w[k2]
+                            tind[p] = u
+                            p += 1
+            tdata[p0] -= diag
+            used[r + 1] = p - p0
+            b[r] = -rhs
+    indptr = np.cumsum(used)
+    data = np.empty(indptr[nu])
+    indices = np.empty(indptr[nu], np.int32)
+    for r in nb.prange(nu):
+        q = room[r]
+        for k in range(indptr[r], indptr[r + 1]):
+            data[k] = tdata[q]
+            indices[k] = tind[q]
+            q += 1
     return indptr, indices, data, b
 
 
@@ -252,7 +298,5 @@ class PressureSolver:
 
 
 def build_matrix(indptr, indices, data, n):
-    """CSR matrix of the assembled arrays. Duplicate entries (a fluid neighbour reached both
-    directly and through a wall's extrapolation) are kept: products, Gauss-Seidel sweeps and
-    the direct solver sum them, and only the AMG setup needs them merged."""
+    """CSR matrix of the assembled arrays (one entry per column, :func:`assemble`)."""
     return sp.csr_matrix((data, indices, indptr), shape=(n, n))
