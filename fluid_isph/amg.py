@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numba as nb
 import numpy as np
+import scipy.sparse as sp
 
 __all__ = ["Hierarchy", "build_hierarchy", "bicgstab_amg"]
 
@@ -54,7 +55,7 @@ class Hierarchy:
                 dat = np.zeros(0, np.float64)
             return ptr, ind, dat, ptr_off, nnz_off
 
-        csr = [l.A.tocsr() for l in lv[1:-1]] if self.n_levels > 2 else []
+        csr = [_with_diagonal_first(l.A.tocsr()) for l in lv[1:-1]] if self.n_levels > 2 else []
         self.A = cat(csr)  # levels 1..L-2 (the coarsest is dense)
         self.P = cat([l.P.tocsr() for l in lv[:-1]])
         self.R = cat([l.R.tocsr() for l in lv[:-1]])
@@ -71,6 +72,12 @@ class Hierarchy:
         return (self.n_levels, self.voff) + self.A + self.P + self.R + (self.coarse_pinv,)
 
 
+def _with_diagonal_first(m):
+    ind, dat = _diagonal_first(np.asarray(m.indptr, np.int32), np.asarray(m.indices, np.int32),
+                               np.asarray(m.data, np.float64))
+    return sp.csr_matrix((dat, ind, m.indptr), shape=m.shape)
+
+
 def build_hierarchy(m, max_coarse=300):
     """Ruge-Stuben hierarchy of matrix m (pyamg), flattened for :func:`bicgstab_amg`."""
     import pyamg
@@ -82,6 +89,66 @@ def build_hierarchy(m, max_coarse=300):
 
 GS_BLOCKS = 2  # fixed (not the thread count) so that results do not depend on the machine
 DOT_CHUNKS = 64
+
+
+@nb.njit(cache=True, inline="always")
+def _row_dot(ind, dat, x, q, e):
+    """sum_{q <= k < e} dat[k] x[ind[k]] with four partial sums: one running sum is a chain of
+    dependent additions, whose latency, not the memory traffic, bounded the products (a
+    quarter faster, docs/benchmarks.md, session 9). The order is fixed: deterministic."""
+    s0 = 0.0
+    s1 = 0.0
+    s2 = 0.0
+    s3 = 0.0
+    while q + 3 < e:
+        s0 += dat[q] * x[ind[q]]
+        s1 += dat[q + 1] * x[ind[q + 1]]
+        s2 += dat[q + 2] * x[ind[q + 2]]
+        s3 += dat[q + 3] * x[ind[q + 3]]
+        q += 4
+    while q < e:
+        s0 += dat[q] * x[ind[q]]
+        q += 1
+    return (s0 + s1) + (s2 + s3)
+
+
+@nb.njit(cache=True)
+def _diagonal_first(ptr, ind, dat):
+    """CSR arrays with each row's diagonal as its first entry (duplicates of it summed into it,
+    their slots set to 0), as the Gauss-Seidel sweep expects; the input itself if it already is
+    so, else a copy. A row without a diagonal is left as it is (the sweep skips it)."""
+    n = ptr.size - 1
+    ok = True
+    for i in range(n):
+        q0 = ptr[i]
+        if q0 == ptr[i + 1]:
+            continue
+        if ind[q0] != i:
+            ok = False
+            break
+        for q in range(q0 + 1, ptr[i + 1]):
+            if ind[q] == i:
+                ok = False
+        if not ok:
+            break
+    if ok:
+        return ind, dat
+    ind = ind.copy()
+    dat = dat.copy()
+    for i in range(n):
+        first = -1
+        for q in range(ptr[i], ptr[i + 1]):
+            if ind[q] == i:
+                if first < 0:
+                    first = q
+                else:
+                    dat[first] += dat[q]
+                    dat[q] = 0.0
+        if first > ptr[i]:
+            q0 = ptr[i]
+            ind[first], ind[q0] = ind[q0], ind[first]
+            dat[first], dat[q0] = dat[q0], dat[first]
+    return ind, dat
 
 
 @nb.njit(cache=True, inline="always")
@@ -111,7 +178,8 @@ def _gs(ptr, ind, dat, x, b, forward, xo, cross):
     """One hybrid Gauss-Seidel sweep on A x = b (in place), forward or backward: GS_BLOCKS
     contiguous row blocks in parallel, Gauss-Seidel within a block, across blocks the values
     before the sweep (kept in the work array ``xo``), so the result is the same on any thread
-    count. ``cross`` from :func:`_cross_rows`."""
+    count. ``cross`` from :func:`_cross_rows`; A's rows start with their diagonal
+    (:func:`_diagonal_first`)."""
     n = b.size
     nblk = _n_blocks(n)
     if nblk > 1:
@@ -132,13 +200,11 @@ def _gs(ptr, ind, dat, x, b, forward, xo, cross):
                         s -= dat[q] * x[j]
                     else:
                         s -= dat[q] * xo[j]
-            else:
-                for q in range(ptr[i], ptr[i + 1]):
-                    j = ind[q]
-                    if j == i:
-                        d += dat[q]
-                    else:
-                        s -= dat[q] * x[j]
+            else:  # the diagonal is the row's first entry (:func:`_diagonal_first`)
+                q0 = ptr[i]
+                if q0 < ptr[i + 1] and ind[q0] == i:
+                    d = dat[q0]
+                    s -= _row_dot(ind, dat, x, q0 + 1, ptr[i + 1])
             if d != 0.0:
                 x[i] = s / d
 
@@ -146,29 +212,20 @@ def _gs(ptr, ind, dat, x, b, forward, xo, cross):
 @nb.njit(cache=True, parallel=True)
 def _residual(ptr, ind, dat, x, b, r):
     for i in nb.prange(b.size):
-        s = b[i]
-        for q in range(ptr[i], ptr[i + 1]):
-            s -= dat[q] * x[ind[q]]
-        r[i] = s
+        r[i] = b[i] - _row_dot(ind, dat, x, ptr[i], ptr[i + 1])
 
 
 @nb.njit(cache=True, parallel=True)
 def _matvec_add(ptr, ind, dat, x, y, beta):
     """y = beta * y + M x (M rectangular CSR)."""
     for i in nb.prange(y.size):
-        s = 0.0
-        for q in range(ptr[i], ptr[i + 1]):
-            s += dat[q] * x[ind[q]]
-        y[i] = beta * y[i] + s
+        y[i] = beta * y[i] + _row_dot(ind, dat, x, ptr[i], ptr[i + 1])
 
 
 @nb.njit(cache=True, parallel=True)
 def _matvec(ptr, ind, dat, x, y):
     for i in nb.prange(y.size):
-        s = 0.0
-        for q in range(ptr[i], ptr[i + 1]):
-            s += dat[q] * x[ind[q]]
-        y[i] = s
+        y[i] = _row_dot(ind, dat, x, ptr[i], ptr[i + 1])
 
 
 @nb.njit(cache=True, inline="always")
@@ -311,7 +368,6 @@ def bicgstab_amg(m, b, x0, hier: Hierarchy, tol=1e-8, maxiter=500):
     if m.shape[0] != hier.n[0]:
         raise ValueError(f"matrix size {m.shape[0]} does not match the hierarchy's {hier.n[0]}")
     ptr = np.asarray(m.indptr, np.int32)  # scipy's index type: no copy, half the memory traffic of int64
-    ind = np.asarray(m.indices, np.int32)
-    dat = np.asarray(m.data, np.float64)
+    ind, dat = _diagonal_first(ptr, np.asarray(m.indices, np.int32), np.asarray(m.data, np.float64))
     return _bicgstab(ptr, ind, dat, np.asarray(b, np.float64), np.asarray(x0, np.float64), float(tol), int(maxiter),
                      *hier.arrays())

@@ -127,8 +127,39 @@ def test_hybrid_gauss_seidel_sweep_is_block_gauss_seidel(forward):
     ptr, ind = m.indptr.astype(np.int32), m.indices.astype(np.int32)
     amg._cross_rows(ptr, ind, cross)
     assert 0 < cross.sum() < b.size  # the fast path and the coupled path are both exercised
-    amg._gs(ptr, ind, m.data, x, b, forward, np.zeros(b.size), cross)
+    ind, dat = amg._diagonal_first(ptr, ind, m.data)  # the layout the sweep expects
+    amg._gs(ptr, ind, dat, x, b, forward, np.zeros(b.size), cross)
     ref = _hybrid_gs_reference(m, x0.copy(), b, forward, amg.GS_BLOCKS)
     assert np.allclose(x, ref, rtol=0, atol=1e-13)
     # and it is not plain Gauss-Seidel (the blocks really are decoupled within a sweep)
     assert not np.allclose(x, _hybrid_gs_reference(m, x0.copy(), b, forward, 1), rtol=0, atol=1e-10)
+
+
+def test_a_matrix_with_split_and_misplaced_diagonals_solves_like_its_canonical_form():
+    """The sweep reads each row's diagonal from the row's first slot; a matrix whose diagonal is
+    elsewhere in the row or split into duplicates is rearranged first, so the solve is that of
+    the summed canonical matrix (the input arrays are left untouched)."""
+    m = _poisson(40, 30, 0.2)
+    n = m.shape[0]
+    rows, cols, vals = [], [], []
+    for i in range(n):  # reversed rows (diagonal last), the diagonal split into 0.3 + 0.7
+        q = range(m.indptr[i + 1] - 1, m.indptr[i] - 1, -1)
+        for k in q:
+            j, v = m.indices[k], m.data[k]
+            if j == i:
+                rows += [i, i]
+                cols += [i, i]
+                vals += [0.3 * v, 0.7 * v]
+            else:
+                rows.append(i), cols.append(j), vals.append(v)
+    ptr = np.searchsorted(np.asarray(rows), np.arange(n + 1)).astype(np.int32)
+    odd = sp.csr_matrix((np.asarray(vals), np.asarray(cols, np.int32), ptr), shape=(n, n))
+    assert not odd.has_canonical_format and odd.nnz == m.nnz + n
+    before = odd.data.copy()
+    b = np.cos(np.arange(n) * 0.1)
+    hier = amg.build_hierarchy(m)
+    x, its, res = amg.bicgstab_amg(odd, b, np.zeros(n), hier, tol=1e-10)
+    xc, itsc, _ = amg.bicgstab_amg(m, b, np.zeros(n), hier, tol=1e-10)
+    assert np.array_equal(odd.data, before)
+    assert res <= 1e-10 and abs(its - itsc) <= 1
+    assert np.abs(x - xc).max() <= 1e-9 * np.abs(xc).max()
