@@ -1,0 +1,133 @@
+"""The compact support-pair list and the merged PPE assembly against their plain definitions."""
+import numba
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from fluid_isph import operators as ops
+from fluid_isph import ppe
+from fluid_isph.cases.standing_wave import build
+from fluid_isph.neighbours import NeighbourList
+from fluid_isph.particles import FLUID
+from fluid_isph.solver import Solver, SolverConfig
+
+
+def _cloud(dr=0.01, nx=23, ny=17):
+    X, Y = np.meshgrid((np.arange(nx) + 0.5) * dr, (np.arange(ny) + 0.5) * dr)
+    k = np.arange(nx * ny)
+    x = X.ravel() + 0.3 * dr * np.sin(7.1 * k)
+    y = Y.ravel() + 0.3 * dr * np.cos(3.7 * k)
+    x[5] = x[6]  # one coincident pair (r = 0): no kernel value, not a support pair
+    y[5] = y[6]
+    return x, y
+
+
+def test_support_pairs_are_exactly_the_pairs_inside_the_support():
+    """Same pairs in the same order and bit-identical kernel values as the skin list's
+    pair_kernels where 0 < r < 2h; nothing else."""
+    h = 0.012
+    x, y = _cloud()
+    nl = NeighbourList(x, y, 2.6 * h)  # a wide skin: many pairs outside the support
+    eta2 = (0.1 * h) ** 2
+    w, gx, gy, f = ops.pair_kernels(x, y, nl.start, nl.nbr, h, 0, eta2)
+    st, nb, w2, gx2, gy2, f2 = ops.support_pairs(x, y, nl.start, nl.nbr, h, 0, eta2)
+    owner = np.repeat(np.arange(x.size), np.diff(nl.start))
+    r = np.hypot(x[owner] - x[nl.nbr], y[owner] - y[nl.nbr])
+    keep = (r > 0.0) & (r < 2 * h)
+    assert 0.3 < 1 - keep.mean() < 0.7 and (r == 0).sum() == 2
+    assert np.array_equal(np.diff(st), np.bincount(owner[keep], minlength=x.size))
+    assert np.array_equal(nb, nl.nbr[keep])
+    for a, b in ((w, w2), (gx, gx2), (gy, gy2), (f, f2)):
+        assert np.array_equal(a[keep], b)
+    assert not np.any(w[~keep])  # the dropped pairs carried nothing
+
+
+def _reference_matrix(start, nbr, a, w, kind, uidx, rows, sw, cw, src, diag0):
+    """The assembly's definition, one COO entry per contribution, duplicates summed by scipy."""
+    r_, c_, v_ = [], [], []
+    b = np.empty(rows.size)
+    for r, i in enumerate(rows):
+        diag, rhs = diag0[i], src[i]
+        for k in range(start[i], start[i + 1]):
+            ak, j = a[k], nbr[k]
+            if ak == 0.0:
+                continue
+            diag += ak
+            if kind[j] == FLUID:
+                if uidx[j] >= 0:
+                    r_.append(r), c_.append(uidx[j]), v_.append(ak)
+            elif sw[j] > 0.0:
+                rhs += ak * cw[j]
+                for k2 in range(start[j], start[j + 1]):
+                    fj = nbr[k2]
+                    if kind[fj] == FLUID and uidx[fj] >= 0 and w[k2] > 0.0:
+                        r_.append(r), c_.append(uidx[fj]), v_.append(ak / sw[j] * w[k2])
+        r_.append(r), c_.append(r), v_.append(-diag)
+        b[r] = -rhs
+    return sp.csr_matrix((v_, (r_, c_)), shape=(rows.size, rows.size)), b
+
+
+def test_assembly_merges_wall_duplicates_into_one_entry_per_column(monkeypatch):
+    """A fluid unknown reached directly and through the walls' extrapolation (the diagonal
+    included) is one entry whose value is the sum of the contributions; the diagonal is each
+    row's first entry; the matrix is the duplicate-keeping definition's to round-off."""
+    got = []
+    real = ppe.assemble
+
+    def grab(*args):
+        out = real(*args)
+        got.append((args, out))
+        return out
+
+    monkeypatch.setattr(ppe, "assemble", grab)
+    P, _ = build(0.02, 0.02)
+    s = Solver(P, SolverConfig(dr=0.02, dt=5e-4, solver="direct"))
+    s.step()
+    args, (indptr, indices, data, b) = got[0]
+    n = args[6].size
+    ref, bref = _reference_matrix(*args)
+    assert ref.nnz < sum(_count_contributions(*args))  # duplicates existed and were merged
+    for r in range(n):
+        cols = indices[indptr[r]:indptr[r + 1]]
+        assert cols[0] == r
+        assert np.unique(cols).size == cols.size
+    m = sp.csr_matrix((data, indices, indptr), shape=(n, n))
+    assert m.nnz == ref.nnz
+    scale = np.abs(ref.data).max()
+    assert np.abs((m - ref).toarray()).max() <= 1e-13 * scale
+    assert np.array_equal(b, bref)
+
+
+def _count_contributions(start, nbr, a, w, kind, uidx, rows, sw, cw, src, diag0):
+    """Number of COO contributions per row (with duplicates, the diagonal counted once)."""
+    for i in rows:
+        c = 1
+        for k in range(start[i], start[i + 1]):
+            j = nbr[k]
+            if a[k] == 0.0:
+                continue
+            if kind[j] == FLUID:
+                c += uidx[j] >= 0
+            elif sw[j] > 0.0:
+                c += sum(1 for k2 in range(start[j], start[j + 1])
+                         if kind[nbr[k2]] == FLUID and uidx[nbr[k2]] >= 0 and w[k2] > 0.0)
+        yield c
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two threads to split the rows")
+def test_assembly_does_not_depend_on_the_thread_count(monkeypatch):
+    """The rows are split into one chunk per thread for the merge tables; a row's entries and
+    their order do not depend on the split."""
+    got = []
+    real = ppe.assemble
+    monkeypatch.setattr(ppe, "assemble", lambda *a: got.append(a) or real(*a))
+    P, _ = build(0.02, 0.02)
+    Solver(P, SolverConfig(dr=0.02, dt=5e-4, solver="direct")).step()
+    n0 = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        one = real(*got[0])
+    finally:
+        numba.set_num_threads(n0)
+    for a, b in zip(one, real(*got[0])):
+        assert np.array_equal(a, b)
