@@ -23,21 +23,36 @@ def test_linear_mode_is_divergence_free_and_satisfies_the_boundary_conditions():
     assert np.allclose(v[-1], -a * w * np.cos(np.pi * x[-1] / L), rtol=0, atol=1e-14)
 
 
-def test_period_matches_linear_dispersion_relation():
+def _run(t_periods, **options):
+    """The tank at dr = 0.01 (20 layers), a = 0.02 m (a/d = 0.1) run for ``t_periods`` linear
+    periods: the period, the times, the modal amplitudes and the kinetic energies."""
+    dr, a = 0.01, 0.02
+    P, T = build(dr, a)
+    s = Solver(P, SolverConfig(dr=dr, dt=5e-4, **options))
+    fr = s.fluid_rows
+    t, b, e = [0.0], [0.0], [kinetic_energy(P, fr)]
+    while s.t < t_periods * T:
+        s.step()
+        t.append(s.t)
+        b.append(modal_amplitude(P.x[fr], P.y[fr], dr, 1.0, 0.2))
+        e.append(kinetic_energy(P, fr))
+    return T, t, b, e
+
+
+@pytest.fixture(scope="module")
+def default_run():
+    """One default-scheme run serves the period test and the Eq. 2 damping test."""
+    return _run(1.3)
+
+
+def test_period_matches_linear_dispersion_relation(default_run):
     """dr = 0.01 (20 layers), a = 0.02 m (a/d = 0.1) over 1.3 periods: the surface is flat (the
     modal amplitude crosses zero) twice, half a period apart; the period from the crossings is
     within 3 % of 2 pi / sqrt(g k tanh(k d)) (measured -2.26 %; -2.82 % at dr 0.02, -1.00 % at
     dr 0.005, docs/validation.md), and the extrema alternate in sign, the first at T/4. The
     amplitude decays (the scheme's damping, documented there), so it is not asserted here."""
-    dr, a, L, d = 0.01, 0.02, 1.0, 0.2
-    P, T = build(dr, a, L, d)
-    s = Solver(P, SolverConfig(dr=dr, dt=5e-4))
-    fr = s.fluid_rows
-    t, b = [0.0], [0.0]
-    while s.t < 1.3 * T:
-        s.step()
-        t.append(s.t)
-        b.append(modal_amplitude(P.x[fr], P.y[fr], dr, L, d))
+    a = 0.02
+    T, t, b, _ = default_run
     tz = zero_crossings(t, b)
     assert len(tz) == 2, tz / T
     assert math.isclose(tz[1] - tz[0], 0.5 * T, rel_tol=0.06), (tz[1] - tz[0], T)
@@ -60,19 +75,12 @@ def test_zero_crossings_are_interpolated():
     assert z.size == 5 and np.abs(z - exact).max() < 1e-3
 
 
-def _kinetic_peak_after_half_period(**options):
+def _kinetic_peak_after_half_period(T, t, e):
     """Largest kinetic energy within 0.15 T of t = T/2 (flat surface: all the energy kinetic) over
-    its start, dr = 0.01, a = 0.02 m."""
-    dr, a = 0.01, 0.02
-    P, T = build(dr, a)
-    s = Solver(P, SolverConfig(dr=dr, dt=5e-4, **options))
-    fr = s.fluid_rows
-    t, e = [0.0], [kinetic_energy(P, fr)]
-    while s.t < 0.65 * T:
-        s.step()
-        t.append(s.t)
-        e.append(kinetic_energy(P, fr))
-    return energy_peaks(t, e, T)[0] / e[0]
+    its start, from the samples up to the first at t >= 0.65 T (where a run to 0.65 T stops)."""
+    t, e = np.asarray(t), np.asarray(e)
+    n = int(np.argmax(t >= 0.65 * T)) + 1
+    return energy_peaks(t[:n], e[:n], T)[0] / e[0]
 
 
 def test_energy_peaks_take_the_largest_sample_near_each_half_period():
@@ -83,10 +91,12 @@ def test_energy_peaks_take_the_largest_sample_near_each_half_period():
     assert energy_peaks(np.linspace(0.0, 1.2, 241), (2.0 + np.cos(4 * np.pi * np.linspace(0.0, 1.2, 241))), 1.0).size == 2
 
 
-def test_eq2_damps_the_standing_wave_and_the_consistent_gradient_does_not():
+def test_eq2_damps_the_standing_wave_and_the_consistent_gradient_does_not(default_run):
     """Eq. 2's 2 P_i S_i term costs the wave 11 % of its energy in half a period (measured 0.894);
     the neighbourhood-minimum gradient with near-surface shifting and a 0.5 m/s shifting speed
     floor keeps it (measured 0.985; docs/validation.md, session 6)."""
-    assert _kinetic_peak_after_half_period() < 0.92
-    kept = _kinetic_peak_after_half_period(gradient="mps", shifting_near_surface=True, shifting_vfloor=0.5)
+    T, t, _, e = default_run
+    assert _kinetic_peak_after_half_period(T, t, e) < 0.92
+    T, t, _, e = _run(0.65, gradient="mps", shifting_near_surface=True, shifting_vfloor=0.5)
+    kept = _kinetic_peak_after_half_period(T, t, e)
     assert 0.97 < kept < 1.02
