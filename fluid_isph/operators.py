@@ -1,7 +1,8 @@
 """SPH operators of Liang et al. (2017) over a shared CSR neighbour list.
 
 All functions take flat arrays; ``start``/``nbr`` is the neighbour list, and the
-per-pair arrays (``gx``, ``gy``, ``f``, ``w``) come from :func:`pair_kernels` so the
+per-pair arrays (``gx``, ``gy``, ``f``, ``w``) come from :func:`pair_kernels` (or, with the
+pairs outside the support dropped, :func:`support_pairs`, as the solver does) so the
 kernel is evaluated once per pair and step. Volumes V_j = m_j / rho_0 (incompressible).
 """
 import numba as nb
@@ -17,6 +18,13 @@ def _pair(dx, dy, r2, r, h, kernel, eta2):
     """W_ij, grad_i W_ij and f_ij of one pair at distance r (0 < r < 2h)."""
     d = kernel_dw(r, h, kernel) / r
     return kernel_w(r, h, kernel), d * dx, d * dy, d * r2 / (r2 + eta2)
+
+
+@nb.njit(cache=True, inline="always")
+def _in_support(r2, lim, lim2):
+    """0 < r < lim, the test pair_kernels makes on r itself, with the root taken only for the
+    pairs that pass the cheap one on r^2 (the skin's pairs do not)."""
+    return r2 > 0.0 and r2 < lim2 and np.sqrt(r2) < lim
 
 
 @nb.njit(cache=True, parallel=True)
@@ -58,7 +66,7 @@ def support_pairs(x, y, start, nbr, h, kernel, eta2):
             dx = x[i] - x[j]
             dy = y[i] - y[j]
             r2 = dx * dx + dy * dy
-            if r2 < lim2 and r2 > 0.0 and np.sqrt(r2) < lim:  # r2 < lim2 follows from r < lim
+            if _in_support(r2, lim, lim2):
                 c += 1
         cnt[i + 1] = c
     st = np.cumsum(cnt)
@@ -75,12 +83,9 @@ def support_pairs(x, y, start, nbr, h, kernel, eta2):
             dx = x[i] - x[j]
             dy = y[i] - y[j]
             r2 = dx * dx + dy * dy
-            if r2 >= lim2 or r2 == 0.0:
-                continue
-            r = np.sqrt(r2)
-            if r < lim:
+            if _in_support(r2, lim, lim2):
                 nb2[p] = j
-                w[p], gx[p], gy[p], f[p] = _pair(dx, dy, r2, r, h, kernel, eta2)
+                w[p], gx[p], gy[p], f[p] = _pair(dx, dy, r2, np.sqrt(r2), h, kernel, eta2)
                 p += 1
     return st, nb2, w, gx, gy, f
 

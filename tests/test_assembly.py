@@ -43,7 +43,8 @@ def test_support_pairs_are_exactly_the_pairs_inside_the_support():
 
 
 def _reference_matrix(start, nbr, a, w, kind, uidx, rows, sw, cw, src, diag0):
-    """The assembly's definition, one COO entry per contribution, duplicates summed by scipy."""
+    """The assembly's definition, one COO entry per contribution, duplicates summed by scipy;
+    also the number of contributions."""
     r_, c_, v_ = [], [], []
     b = np.empty(rows.size)
     for r, i in enumerate(rows):
@@ -64,7 +65,7 @@ def _reference_matrix(start, nbr, a, w, kind, uidx, rows, sw, cw, src, diag0):
                         r_.append(r), c_.append(uidx[fj]), v_.append(ak / sw[j] * w[k2])
         r_.append(r), c_.append(r), v_.append(-diag)
         b[r] = -rhs
-    return sp.csr_matrix((v_, (r_, c_)), shape=(rows.size, rows.size)), b
+    return sp.csr_matrix((v_, (r_, c_)), shape=(rows.size, rows.size)), b, len(v_)
 
 
 def test_assembly_merges_wall_duplicates_into_one_entry_per_column(monkeypatch):
@@ -85,8 +86,8 @@ def test_assembly_merges_wall_duplicates_into_one_entry_per_column(monkeypatch):
     s.step()
     args, (indptr, indices, data, b) = got[0]
     n = args[6].size
-    ref, bref = _reference_matrix(*args)
-    assert ref.nnz < sum(_count_contributions(*args))  # duplicates existed and were merged
+    ref, bref, n_contributions = _reference_matrix(*args)
+    assert ref.nnz < n_contributions  # duplicates existed and were merged
     for r in range(n):
         cols = indices[indptr[r]:indptr[r + 1]]
         assert cols[0] == r
@@ -96,22 +97,6 @@ def test_assembly_merges_wall_duplicates_into_one_entry_per_column(monkeypatch):
     scale = np.abs(ref.data).max()
     assert np.abs((m - ref).toarray()).max() <= 1e-13 * scale
     assert np.array_equal(b, bref)
-
-
-def _count_contributions(start, nbr, a, w, kind, uidx, rows, sw, cw, src, diag0):
-    """Number of COO contributions per row (with duplicates, the diagonal counted once)."""
-    for i in rows:
-        c = 1
-        for k in range(start[i], start[i + 1]):
-            j = nbr[k]
-            if a[k] == 0.0:
-                continue
-            if kind[j] == FLUID:
-                c += uidx[j] >= 0
-            elif sw[j] > 0.0:
-                c += sum(1 for k2 in range(start[j], start[j + 1])
-                         if kind[nbr[k2]] == FLUID and uidx[nbr[k2]] >= 0 and w[k2] > 0.0)
-        yield c
 
 
 @pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two threads to split the rows")
