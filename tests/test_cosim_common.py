@@ -30,6 +30,14 @@ def run_master(args, timeout=120, cwd=None, **extra_env):
                           capture_output=True, text=True, timeout=timeout, env=env(**extra_env))
 
 
+def run_masters(arg_lists, timeout=120, **extra_env):
+    """:func:`run_master` of each argument list, two at a time (the machine's cores; the runs are
+    independent and each is deterministic, so running them side by side changes no result)."""
+    from concurrent.futures import ThreadPoolExecutor
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        return list(pool.map(lambda a: run_master(a, timeout=timeout, **extra_env), arg_lists))
+
+
 def write_scenario(path, sections):
     """Write {section: {key: value}} (nested dicts become sub-tables unless key == 'parameters')."""
     lines = []

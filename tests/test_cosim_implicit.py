@@ -106,7 +106,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from cosim.config import ScenarioError, load_scenario, parse_scenario  # noqa: E402
-from test_cosim_common import child_jobs, fmu_dir, read_csv, run_master, write_scenario  # noqa: E402,F401
+from test_cosim_common import child_jobs, fmu_dir, read_csv, run_master, run_masters, write_scenario  # noqa: E402,F401
 
 ONE_THREAD = {"NUMBA_NUM_THREADS": "1"}
 F_STATIC = 1000.0 * 9.81 * 0.2 ** 2 / 2.0
@@ -117,10 +117,15 @@ SURROGATE = {"t_peak": 0.5, "width": 0.08, "m_a": M_A}
 
 
 def _run(tmp_path, name, sc, timeout=120, extra_env=None):
-    path = write_scenario(tmp_path / f"{name}.toml", sc)
-    out = tmp_path / name
-    proc = run_master([path, "--out", out, "--no-progress"], timeout=timeout, **(extra_env or {}))
-    return proc, out
+    return _run_all(tmp_path, {name: sc}, timeout, extra_env)[name]
+
+
+def _run_all(tmp_path, scenarios, timeout=120, extra_env=None):
+    """{name: (completed process, output dir)} of one master run per scenario, two at a time."""
+    args = [[write_scenario(tmp_path / f"{name}.toml", sc), "--out", tmp_path / name, "--no-progress"]
+            for name, sc in scenarios.items()]
+    procs = run_masters(args, timeout=timeout, **(extra_env or {}))
+    return {name: (proc, tmp_path / name) for name, proc in zip(scenarios, procs)}
 
 
 def _surrogate(coupling, t_end=T_END):
@@ -158,18 +163,16 @@ def monolithic(n_steps, m_a=M_A):
 @pytest.fixture(scope="module")
 def added_mass_runs(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("added_mass")
-    runs = {}
     tol = 1e-8
-    for name, coupling in {
+    couplings = {
         "explicit": {"scheme": "explicit"},
         "constant": {"scheme": "implicit", "acceleration": "constant", "relaxation": 0.15, "tolerance": tol,
                      "max_iterations": 100},
         "aitken": {"scheme": "implicit", "acceleration": "aitken", "tolerance": tol},
         "iqn-ils": {"scheme": "implicit", "acceleration": "iqn-ils", "tolerance": tol},
         "iqn-ils-noreuse": {"scheme": "implicit", "acceleration": "iqn-ils", "reuse": 0, "tolerance": tol},
-    }.items():
-        runs[name] = _run(tmp, name, _surrogate(coupling))
-    return runs
+    }
+    return _run_all(tmp, {name: _surrogate(c) for name, c in couplings.items()})
 
 
 def test_explicit_diverges_with_added_mass(added_mass_runs):
@@ -268,10 +271,12 @@ def test_heavy_wall_explicit_equals_implicit_up_to_the_lag(tmp_path):
     """m = 500 kg/m: explicit and implicit differ only by the explicit scheme's one-step lag, an O(dt)
     error: the difference is below the wall's travel in one step and halves with dt."""
     diff = {}
+    runs = _run_all(tmp_path, {f"{scheme}_{dt:g}": _isph(500.0, scheme, dt) for dt in (1e-3, 5e-4)
+                               for scheme in ("explicit", "implicit")}, extra_env=ONE_THREAD)
     for dt in (1e-3, 5e-4):
         c = {}
         for scheme in ("explicit", "implicit"):
-            proc, out = _run(tmp_path, f"{scheme}_{dt:g}", _isph(500.0, scheme, dt), extra_env=ONE_THREAD)
+            proc, out = runs[f"{scheme}_{dt:g}"]
             assert proc.returncode == 0, proc.stdout + proc.stderr
             c[scheme] = read_csv(out / "timeseries.csv")[1]
         e, i = c["explicit"], c["implicit"]
@@ -291,8 +296,10 @@ def test_light_wall_runs_stable_implicitly(tmp_path):
     """m = 50 kg/m spring-damper, no threshold (m* = m / (rho h^2) = 1.25): the implicit run is smooth
     and converged in every step, and agrees with itself at half the time step to O(dt)."""
     c = {}
+    runs = _run_all(tmp_path, {f"light_{dt:g}": _isph(50.0, "implicit", dt) for dt in (1e-3, 5e-4)},
+                    extra_env=ONE_THREAD)
     for dt in (1e-3, 5e-4):
-        proc, out = _run(tmp_path, f"light_{dt:g}", _isph(50.0, "implicit", dt), extra_env=ONE_THREAD)
+        proc, out = runs[f"light_{dt:g}"]
         assert proc.returncode == 0, proc.stdout + proc.stderr
         c[dt] = read_csv(out / "timeseries.csv")[1]
         r = c[dt]
@@ -318,9 +325,10 @@ def test_very_light_wall_explicit_oscillates_implicit_does_not(tmp_path):
     (the force even turns negative), the implicit one stays smooth with F* of the same size as for
     heavier walls."""
     c = {}
+    runs = _run_all(tmp_path, {scheme: _isph(10.0, scheme, 1e-3) for scheme in ("explicit", "implicit")},
+                    extra_env=ONE_THREAD)
     for scheme in ("explicit", "implicit"):
-        sc = _isph(10.0, scheme, 1e-3)
-        proc, out = _run(tmp_path, scheme, sc, extra_env=ONE_THREAD)
+        proc, out = runs[scheme]
         assert proc.returncode == 0, proc.stdout + proc.stderr
         c[scheme] = read_csv(out / "timeseries.csv")[1]
     e, i = c["explicit"], c["implicit"]

@@ -355,18 +355,18 @@ def _alive(pid):
 def long_sweep(fmu_dir, tmp_path):  # noqa: F811
     surrogate_base(tmp_path, fmu_dir / "threshold_spring_mass.fmu")
     return _write(tmp_path / "s.toml", '[sweep]\nscenario = "base.toml"\n'
-                  '[[cases]]\n"wave.H_over_h" = 0.3\n"fluid.dt" = 1e-4\n"run.t_end" = 6.0\n'
+                  '[[cases]]\n"wave.H_over_h" = 0.3\n"fluid.dt" = 1e-4\n"run.t_end" = 2.0\n'
                   '[[cases]]\n"wave.H_over_h" = 0.4\n[[cases]]\n"wave.H_over_h" = 0.5\n')
 
 
 def test_worker_killed_mid_case_is_run_again(long_sweep, tmp_path):
     out = tmp_path / "out"
-    proc, wpid, cpid = _kill_worker_mid_case(long_sweep, out, "Hh0.3_dt0.0001_tend6", [])
+    proc, wpid, cpid = _kill_worker_mid_case(long_sweep, out, "Hh0.3_dt0.0001_tend2", [])
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert summary_counts(proc.stdout) == (3, 3, 0, 0)
     assert not _alive(cpid)  # the killed worker's case process went with it
     df = results(out)
-    assert list(df["status"]) == ["completed"] * 3 and list(df["rows"]) == [60000, 1000, 1000]
+    assert list(df["status"]) == ["completed"] * 3 and list(df["rows"]) == [20000, 1000, 1000]
     cid = df["case_id"][0]
     rec = record(out, cid)
     assert rec["attempts"] == 2 and rec["worker_pid"] != wpid
@@ -381,7 +381,7 @@ def test_worker_killed_mid_case_is_run_again(long_sweep, tmp_path):
 
 def test_worker_killed_without_retries_is_recorded_then_resumed(long_sweep, tmp_path):
     out = tmp_path / "out"
-    proc, wpid, cpid = _kill_worker_mid_case(long_sweep, out, "Hh0.3_dt0.0001_tend6", ["--retries", "0"])
+    proc, wpid, cpid = _kill_worker_mid_case(long_sweep, out, "Hh0.3_dt0.0001_tend2", ["--retries", "0"])
     assert proc.returncode == 3, proc.stdout + proc.stderr
     assert summary_counts(proc.stdout) == (3, 2, 1, 0)
     assert not _alive(cpid)
@@ -396,7 +396,7 @@ def test_worker_killed_without_retries_is_recorded_then_resumed(long_sweep, tmp_
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert summary_counts(proc.stdout) == (3, 1, 0, 2)
     df = results(out)
-    assert list(df["status"]) == ["completed"] * 3 and df["rows"][0] == 60000
+    assert list(df["status"]) == ["completed"] * 3 and df["rows"][0] == 20000
     rec = record(out, cid)
     assert rec["attempts"] == 2 and [h["status"] for h in rec["history"]] == ["worker_lost"]
 
