@@ -26,6 +26,8 @@ def test_linear_mode_is_divergence_free_and_satisfies_the_boundary_conditions():
 def _run(t_periods, **options):
     """The tank at dr = 0.01 (20 layers), a = 0.02 m (a/d = 0.1) run for ``t_periods`` linear
     periods: the period, the times, the modal amplitudes and the kinetic energies."""
+    import numba
+    numba.set_num_threads(1)  # in a worker process of :func:`runs`, one per core
     dr, a = 0.01, 0.02
     P, T = build(dr, a)
     s = Solver(P, SolverConfig(dr=dr, dt=5e-4, **options))
@@ -40,9 +42,22 @@ def _run(t_periods, **options):
 
 
 @pytest.fixture(scope="module")
-def default_run():
-    """One default-scheme run serves the period test and the Eq. 2 damping test."""
-    return _run(1.3)
+def runs():
+    """The default scheme over 1.3 periods (the period test and the Eq. 2 damping test) and the
+    consistent gradient over 0.65 periods, side by side in two processes of one thread each: at
+    2000 particles a step gains little from a second thread, and the runs are independent (each
+    deterministic, the same on any thread count)."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+    with ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("spawn")) as pool:
+        default = pool.submit(_run, 1.3)
+        mps = pool.submit(_run, 0.65, gradient="mps", shifting_near_surface=True, shifting_vfloor=0.5)
+        yield {"default": default, "mps": mps}
+
+
+@pytest.fixture(scope="module")
+def default_run(runs):
+    return runs["default"].result()
 
 
 def test_period_matches_linear_dispersion_relation(default_run):
@@ -91,12 +106,12 @@ def test_energy_peaks_take_the_largest_sample_near_each_half_period():
     assert energy_peaks(np.linspace(0.0, 1.2, 241), (2.0 + np.cos(4 * np.pi * np.linspace(0.0, 1.2, 241))), 1.0).size == 2
 
 
-def test_eq2_damps_the_standing_wave_and_the_consistent_gradient_does_not(default_run):
+def test_eq2_damps_the_standing_wave_and_the_consistent_gradient_does_not(default_run, runs):
     """Eq. 2's 2 P_i S_i term costs the wave 11 % of its energy in half a period (measured 0.894);
     the neighbourhood-minimum gradient with near-surface shifting and a 0.5 m/s shifting speed
     floor keeps it (measured 0.985; docs/validation.md, session 6)."""
     T, t, _, e = default_run
     assert _kinetic_peak_after_half_period(T, t, e) < 0.92
-    T, t, _, e = _run(0.65, gradient="mps", shifting_near_surface=True, shifting_vfloor=0.5)
+    T, t, _, e = runs["mps"].result()
     kept = _kinetic_peak_after_half_period(T, t, e)
     assert 0.97 < kept < 1.02
