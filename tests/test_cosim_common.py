@@ -30,12 +30,20 @@ def run_master(args, timeout=120, cwd=None, **extra_env):
                           capture_output=True, text=True, timeout=timeout, env=env(**extra_env))
 
 
-def run_masters(arg_lists, timeout=120, **extra_env):
-    """:func:`run_master` of each argument list, two at a time (the machine's cores; the runs are
-    independent and each is deterministic, so running them side by side changes no result)."""
+def run_scenarios(tmp_path, scenarios, timeout=120, **extra_env):
+    """{name: (completed process, output dir)} of one master run per scenario {name: sections},
+    written to tmp_path/NAME.toml with output in tmp_path/NAME, two at a time (the machine's
+    cores; the runs are independent and each is deterministic, so running them side by side
+    changes no result)."""
     from concurrent.futures import ThreadPoolExecutor
+
+    def one(name):
+        path = write_scenario(tmp_path / f"{name}.toml", scenarios[name])
+        return run_master([path, "--out", tmp_path / name, "--no-progress"], timeout=timeout, **extra_env)
+
     with ThreadPoolExecutor(max_workers=2) as pool:
-        return list(pool.map(lambda a: run_master(a, timeout=timeout, **extra_env), arg_lists))
+        procs = list(pool.map(one, scenarios))
+    return {name: (proc, tmp_path / name) for name, proc in zip(scenarios, procs)}
 
 
 def write_scenario(path, sections):

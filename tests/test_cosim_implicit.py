@@ -106,7 +106,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from cosim.config import ScenarioError, load_scenario, parse_scenario  # noqa: E402
-from test_cosim_common import child_jobs, fmu_dir, read_csv, run_master, run_masters, write_scenario  # noqa: E402,F401
+from test_cosim_common import child_jobs, fmu_dir, read_csv, run_master, run_scenarios, write_scenario  # noqa: E402,F401
 
 ONE_THREAD = {"NUMBA_NUM_THREADS": "1"}
 F_STATIC = 1000.0 * 9.81 * 0.2 ** 2 / 2.0
@@ -116,16 +116,8 @@ DT, T_END = 1e-3, 0.8
 SURROGATE = {"t_peak": 0.5, "width": 0.08, "m_a": M_A}
 
 
-def _run(tmp_path, name, sc, timeout=120, extra_env=None):
-    return _run_all(tmp_path, {name: sc}, timeout, extra_env)[name]
-
-
-def _run_all(tmp_path, scenarios, timeout=120, extra_env=None):
-    """{name: (completed process, output dir)} of one master run per scenario, two at a time."""
-    args = [[write_scenario(tmp_path / f"{name}.toml", sc), "--out", tmp_path / name, "--no-progress"]
-            for name, sc in scenarios.items()]
-    procs = run_masters(args, timeout=timeout, **(extra_env or {}))
-    return {name: (proc, tmp_path / name) for name, proc in zip(scenarios, procs)}
+def _run(tmp_path, name, sc, timeout=120):
+    return run_scenarios(tmp_path, {name: sc}, timeout)[name]
 
 
 def _surrogate(coupling, t_end=T_END):
@@ -172,7 +164,7 @@ def added_mass_runs(tmp_path_factory):
         "iqn-ils": {"scheme": "implicit", "acceleration": "iqn-ils", "tolerance": tol},
         "iqn-ils-noreuse": {"scheme": "implicit", "acceleration": "iqn-ils", "reuse": 0, "tolerance": tol},
     }
-    return _run_all(tmp, {name: _surrogate(c) for name, c in couplings.items()})
+    return run_scenarios(tmp, {name: _surrogate(c) for name, c in couplings.items()})
 
 
 def test_explicit_diverges_with_added_mass(added_mass_runs):
@@ -271,8 +263,8 @@ def test_heavy_wall_explicit_equals_implicit_up_to_the_lag(tmp_path):
     """m = 500 kg/m: explicit and implicit differ only by the explicit scheme's one-step lag, an O(dt)
     error: the difference is below the wall's travel in one step and halves with dt."""
     diff = {}
-    runs = _run_all(tmp_path, {f"{scheme}_{dt:g}": _isph(500.0, scheme, dt) for dt in (1e-3, 5e-4)
-                               for scheme in ("explicit", "implicit")}, extra_env=ONE_THREAD)
+    runs = run_scenarios(tmp_path, {f"{scheme}_{dt:g}": _isph(500.0, scheme, dt) for dt in (1e-3, 5e-4)
+                                    for scheme in ("explicit", "implicit")}, **ONE_THREAD)
     for dt in (1e-3, 5e-4):
         c = {}
         for scheme in ("explicit", "implicit"):
@@ -296,8 +288,8 @@ def test_light_wall_runs_stable_implicitly(tmp_path):
     """m = 50 kg/m spring-damper, no threshold (m* = m / (rho h^2) = 1.25): the implicit run is smooth
     and converged in every step, and agrees with itself at half the time step to O(dt)."""
     c = {}
-    runs = _run_all(tmp_path, {f"light_{dt:g}": _isph(50.0, "implicit", dt) for dt in (1e-3, 5e-4)},
-                    extra_env=ONE_THREAD)
+    runs = run_scenarios(tmp_path, {f"light_{dt:g}": _isph(50.0, "implicit", dt) for dt in (1e-3, 5e-4)},
+                         **ONE_THREAD)
     for dt in (1e-3, 5e-4):
         proc, out = runs[f"light_{dt:g}"]
         assert proc.returncode == 0, proc.stdout + proc.stderr
@@ -325,8 +317,8 @@ def test_very_light_wall_explicit_oscillates_implicit_does_not(tmp_path):
     (the force even turns negative), the implicit one stays smooth with F* of the same size as for
     heavier walls."""
     c = {}
-    runs = _run_all(tmp_path, {scheme: _isph(10.0, scheme, 1e-3) for scheme in ("explicit", "implicit")},
-                    extra_env=ONE_THREAD)
+    runs = run_scenarios(tmp_path, {scheme: _isph(10.0, scheme, 1e-3) for scheme in ("explicit", "implicit")},
+                         **ONE_THREAD)
     for scheme in ("explicit", "implicit"):
         proc, out = runs[scheme]
         assert proc.returncode == 0, proc.stdout + proc.stderr

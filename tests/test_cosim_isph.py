@@ -11,7 +11,7 @@ import subprocess
 import sys
 import time
 
-from test_cosim_common import REPO, env, fmu_dir, read_csv, run_masters, write_scenario  # noqa: F401
+from test_cosim_common import REPO, env, fmu_dir, read_csv, run_scenarios, write_scenario  # noqa: F401
 
 ONE_THREAD = {"NUMBA_NUM_THREADS": "1"}
 
@@ -30,12 +30,11 @@ def _isph_scenario(t_end=0.3, **sections):
 
 def test_fixed_fmu_equals_fixed_wall_case(fmu_dir, tmp_path):  # noqa: F811
     """The `fixed` FMU (x = v = 0) through the coupling == the fluid-only fixed-wall case, exactly."""
-    out_wall, out_fmu = tmp_path / "wall", tmp_path / "fmu"
-    scenarios = {out_wall: _isph_scenario(tank={"wall": "fixed"}),
-                 out_fmu: _isph_scenario(structure={"fmu": str(fmu_dir / "fixed.fmu")})}
-    args = [[write_scenario(out.with_suffix(".toml"), sc), "--out", out, "--no-progress"] for out, sc in scenarios.items()]
-    for proc in run_masters(args, **ONE_THREAD):
+    runs = run_scenarios(tmp_path, {"wall": _isph_scenario(tank={"wall": "fixed"}),
+                                    "fmu": _isph_scenario(structure={"fmu": str(fmu_dir / "fixed.fmu")})}, **ONE_THREAD)
+    for proc, _ in runs.values():
         assert proc.returncode == 0, proc.stdout + proc.stderr
+    out_wall, out_fmu = runs["wall"][1], runs["fmu"][1]
     header, wall = read_csv(out_wall / "timeseries.csv")
     header_fmu, fmu = read_csv(out_fmu / "timeseries.csv")
     assert header_fmu == header

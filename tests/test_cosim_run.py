@@ -42,7 +42,7 @@ import time  # noqa: E402
 import pytest  # noqa: E402
 
 from test_cosim_common import (REPO, THRESHOLD_FMUS, child_jobs, env, fmu_dir, read_csv,  # noqa: E402,F401
-                               run_master, run_masters, surrogate_scenario, write_scenario)
+                               run_master, run_scenarios, surrogate_scenario, write_scenario)
 
 GAUGES = ["eta_x0.50", "eta_x1.00", "eta_x1.50", "eta_x2.00"]
 COLUMNS = ["t", "force", "force_ratio", "x_wall", "x_over_h", "v_wall", "runup", "runup_over_h", "paddle_x",
@@ -63,11 +63,10 @@ def coupled_runs(fmu_dir, tmp_path_factory):  # noqa: F811
     sur = {"k_f": 400.0, "c_f": 150.0}
     scenarios = {name: surrogate_scenario(fmu_dir / f"{name}.fmu", surrogate=sur) for name in THRESHOLD_FMUS}
     scenarios["uncoupled"] = surrogate_scenario(fmu_dir / "threshold_spring_mass.fmu")
-    args = [[write_scenario(tmp / f"{name}.toml", sc), "--out", tmp / name, "--no-progress"]
-            for name, sc in scenarios.items()]
-    for proc in run_masters(args):
+    runs = run_scenarios(tmp, scenarios)
+    for proc, _ in runs.values():
         assert proc.returncode == 0, proc.stderr
-    return {name: tmp / name for name in scenarios}
+    return {name: out for name, (_, out) in runs.items()}
 
 
 @pytest.mark.parametrize("name", THRESHOLD_FMUS)
