@@ -31,6 +31,7 @@ EXIT_CODES = {
     EXIT_COUPLING: "the coupled state is unusable (wall beyond wall_travel, non-finite wall motion)",
     EXIT_INTERRUPT: "interrupted (Ctrl-C)",
 }
+FMU_UNZIP_DIR = "fmu_unzipped"  # the structure FMU while it runs, inside the run folder
 
 
 def _interrupted(err) -> bool:
@@ -223,8 +224,10 @@ def _run_scenario(sc, run_dir, progress, echo, stop) -> int:
         rec = Recorder(run_dir, gauges, sc.tank.depth, sc.output.flush_every, sc.output.netcdf, sc.output.plots,
                        attrs, implicit=implicit)
         if sc.coupled:
+            # unzipped inside the run folder: a killed run leaves it there, not in the temp folder
             structure = FmuParticipant(sc.fmu_path, sc.structure.variables.model_dump(),
-                                       sc.structure.parameters, logger=lambda m: log.info(f"FMU: {m}"))
+                                       sc.structure.parameters, logger=lambda m: log.info(f"FMU: {m}"),
+                                       unzip_dir=(run_dir / FMU_UNZIP_DIR).resolve())
             log.info(f"structure: {sc.fmu_path} (FMI {structure.md.fmiVersion}), roles "
                      f"{sc.structure.variables.model_dump()}, parameters {sc.structure.parameters}")
         else:
@@ -311,6 +314,7 @@ def _run_scenario(sc, run_dir, progress, echo, stop) -> int:
                          + ("the interrupt" if code == EXIT_INTERRUPT else "its Fatal status"))
             else:
                 structure.close()
+            structure.remove_files()
         (log.info if code == EXIT_OK else log.error)(message)
         for h in list(log.handlers):
             h.flush()

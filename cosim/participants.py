@@ -51,11 +51,13 @@ class FmuParticipant:
 
     ``roles``: {"force": name, "position": name, "velocity": name}; ``parameters``: {name: value}
     set in initialisation mode.  Use :meth:`initialize` once, then per step :meth:`set_force`,
-    :meth:`do_step` and :meth:`outputs`; :meth:`close` at the end.
+    :meth:`do_step` and :meth:`outputs`; :meth:`close` at the end.  The FMU is unzipped into
+    ``unzip_dir`` (created; default a fresh temporary folder), which :meth:`close` and
+    :meth:`remove_files` delete.
     """
 
     def __init__(self, path, roles: Dict[str, str], parameters: Optional[Dict[str, object]] = None,
-                 instance_name: str = "seawall", logger=None):
+                 instance_name: str = "seawall", logger=None, unzip_dir=None):
         from fmpy import extract, read_model_description
         self.path = Path(path)
         self.md = read_model_description(str(self.path))
@@ -68,7 +70,11 @@ class FmuParticipant:
         self.instance_name = instance_name
         self.messages: List[str] = []
         self._logger = logger
-        self._unzip = extract(str(self.path), unzipdir=tempfile.mkdtemp(prefix="cosim_fmu_"))
+        if unzip_dir is None:
+            unzip_dir = tempfile.mkdtemp(prefix="cosim_fmu_")
+        else:
+            Path(unzip_dir).mkdir(parents=True, exist_ok=True)
+        self._unzip = extract(str(self.path), unzipdir=str(unzip_dir))
         self._vr = {role: self.vars[name].valueReference for role, name in self.roles.items()}
         self.fmu = None
         self.initialized = False
@@ -210,6 +216,7 @@ class FmuParticipant:
     def close(self) -> None:
         """terminate + freeInstance (errors here are logged, not raised: the results are already safe)."""
         if self.fmu is None:
+            self.remove_files()
             return
         fmu, self.fmu = self.fmu, None
         for what, fn in (("terminate", fmu.terminate), ("freeInstance", fmu.freeInstance)):
@@ -219,11 +226,14 @@ class FmuParticipant:
                 fn()
             except Exception as err:  # noqa: BLE001
                 self._log(3, "master", f"{what} failed: {err}")
-        try:
-            import shutil
-            shutil.rmtree(self._unzip, ignore_errors=True)
-        except Exception:  # noqa: BLE001
-            pass
+        self.remove_files()
+
+    def remove_files(self) -> None:
+        """Delete the unzipped FMU. Safe with the instance still alive (its shared library and
+        Python resources are loaded by then), so also after an interrupt or a Fatal status, when
+        :meth:`close` must not be called."""
+        import shutil
+        shutil.rmtree(self._unzip, ignore_errors=True)
 
 
 class FixedWall:
@@ -256,6 +266,9 @@ class FixedWall:
         pass
 
     def close(self):
+        pass
+
+    def remove_files(self):
         pass
 
 

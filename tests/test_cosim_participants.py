@@ -108,3 +108,16 @@ def test_default_scenario_is_valid(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert "dr = 0.02" in proc.stdout and 'fmu = "builtin:threshold_spring_mass"' in proc.stdout
     assert "parameters = {m = 250.0, k = 10.0}" in proc.stdout
+
+
+def test_unzip_folder_is_where_asked_and_removed_by_close(fmu_dir, tmp_path):  # noqa: F811
+    """The FMU unzips into the folder given (the master's run folder), and close() removes it,
+    also for an instance never created; remove_files() alone (after an interrupt) does the same."""
+    for how in ("close", "remove_files"):
+        d = tmp_path / how / "fmu_unzipped"
+        p = FmuParticipant(fmu_dir / "threshold_spring_mass.fmu",
+                           {"force": "F_wall", "position": "x_wall", "velocity": "v_wall"}, unzip_dir=d)
+        assert (d / "modelDescription.xml").is_file() and (d / "binaries").is_dir()
+        getattr(p, how)()
+        assert not d.exists() and d.parent.is_dir()
+        p.remove_files()  # a second time is harmless

@@ -41,6 +41,8 @@ import time  # noqa: E402
 
 import pytest  # noqa: E402
 
+from cosim.master import FMU_UNZIP_DIR  # noqa: E402
+
 from test_cosim_common import (REPO, THRESHOLD_FMUS, child_jobs, env, fmu_dir, read_csv,  # noqa: E402,F401
                                run_master, run_scenarios, surrogate_scenario, write_scenario)
 
@@ -142,6 +144,7 @@ def test_outputs(coupled_runs):
     assert r["coupling"]["scheme"] == "explicit"
     log = (out / "run.log").read_text()
     assert "run completed: 1000 steps" in log
+    assert not (out / FMU_UNZIP_DIR).exists()  # the FMU was unzipped in the run folder, and removed
 
 
 def _check_partial(out, rows, status, code, message):
@@ -150,6 +153,7 @@ def _check_partial(out, rows, status, code, message):
     st = json.loads((out / "status.json").read_text())
     assert (st["status"], st["exit_code"], st["rows"]) == (status, code, rows)
     assert message in st["message"]
+    assert not (out / FMU_UNZIP_DIR).exists()  # removed on every way out, also without terminate
     if rows:
         import xarray as xr
         with xr.open_dataset(out / "timeseries.nc") as ds:
@@ -217,6 +221,8 @@ def test_ctrl_c_keeps_results(fmu_dir, tmp_path):  # noqa: F811
     deadline = time.time() + 60
     while time.time() < deadline and not (csv_path.is_file() and csv_path.stat().st_size > 20000):
         time.sleep(0.1)
+    # while the run lasts the FMU sits unzipped in the run folder (a killed run leaves it there)
+    assert (out / FMU_UNZIP_DIR / "modelDescription.xml").is_file()
     proc.send_signal(signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 130, stderr

@@ -9,15 +9,39 @@ from fluid_isph.cases import hydrostatic
 from fluid_isph.particles import FLUID
 
 DR = 0.01
+DEPTHS = (0.2, 0.3, 0.4)
 
 
-@pytest.mark.parametrize("depth", [0.2, 0.3, 0.4])
-def test_hydrostatic_tank(depth, tmp_path):
+def _run(depth, out):
+    """One tank through the case command in a worker process of :func:`tanks`: the exit code and
+    the fluid particles' final positions (the time series is on disk in ``out``)."""
+    import numba
+    numba.set_num_threads(1)  # one per core
     args = hydrostatic.parser().parse_args(
-        ["--depth", str(depth), "--dr", str(DR), "--t-end", "1.0", "--out", str(tmp_path), "--no-progress"])
-    code, solver, arr = hydrostatic.run(args)
+        ["--depth", str(depth), "--dr", str(DR), "--t-end", "1.0", "--out", str(out), "--no-progress"])
+    code, solver, _ = hydrostatic.run(args)
+    P = solver.P
+    f = P.kind == FLUID
+    return code, P.x[f].copy(), P.y[f].copy()
+
+
+@pytest.fixture(scope="module")
+def tanks(tmp_path_factory):
+    """The three tanks side by side in two processes of one thread each: at 1000-2000 particles a
+    step gains little from a second thread, and each run is deterministic on any thread count."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+    outs = {d: tmp_path_factory.mktemp(f"hydrostatic_{d}") for d in DEPTHS}
+    with ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("spawn")) as pool:
+        yield {d: (outs[d], pool.submit(_run, d, outs[d])) for d in DEPTHS}
+
+
+@pytest.mark.parametrize("depth", DEPTHS)
+def test_hydrostatic_tank(depth, tanks):
+    out, future = tanks[depth]
+    code, xf, yf = future.result()
     assert code == 0
-    with open(tmp_path / "timeseries.csv") as fh:
+    with open(out / "timeseries.csv") as fh:
         rows = list(csv.DictReader(fh))
     assert {"t", "force_ratio", "p_bottom_ratio"} <= set(rows[0])
     t = np.array([float(r["t"]) for r in rows])
@@ -30,9 +54,7 @@ def test_hydrostatic_tank(depth, tmp_path):
     # the PPE was solved to its tolerance at every step
     assert max(float(r["ppe_residual"]) for r in rows) <= 1e-8 * 1.0001
     # no particle left the tank
-    P = solver.P
-    f = P.kind == FLUID
-    assert P.x[f].min() > 0 and P.x[f].max() < 0.5 and P.y[f].min() > 0
+    assert xf.min() > 0 and xf.max() < 0.5 and yf.min() > 0
     # surface flat to half a particle spacing
     smin = np.array([float(r["surface_min"]) for r in rows])[late]
     smax = np.array([float(r["surface_max"]) for r in rows])[late]
