@@ -31,15 +31,16 @@ class _FakeSlave:
         self.calls.append("free")
 
 
-def _participant(fmu_dir, name):  # noqa: F811
-    p = FmuParticipant(fmu_dir / f"{name}.fmu", {"force": "F_wall", "position": "x_wall", "velocity": "v_wall"})
+def _participant(fmu_dir, name, tmp_path):  # noqa: F811
+    p = FmuParticipant(fmu_dir / f"{name}.fmu", {"force": "F_wall", "position": "x_wall", "velocity": "v_wall"},
+                       unzip_dir=tmp_path / "fmu")  # pytest's temporary folder, not a leftover in /tmp
     p.dt, p.initialized = 1e-3, True
     return p
 
 
 @pytest.mark.parametrize("status, name", [(2, "Discard"), (3, "Error"), (4, "Fatal")])
-def test_do_step_failure_carries_status_and_log(fmu_dir, status, name):  # noqa: F811
-    p = _participant(fmu_dir, "threshold_spring_mass")
+def test_do_step_failure_carries_status_and_log(fmu_dir, status, name, tmp_path):  # noqa: F811
+    p = _participant(fmu_dir, "threshold_spring_mass", tmp_path)
     p.fmu = _FakeSlave(fail_status=status)
     p.n = 41
     p._log(3, b"logStatusError", b"wall solver diverged")
@@ -54,8 +55,8 @@ def test_do_step_failure_carries_status_and_log(fmu_dir, status, name):  # noqa:
     assert p.fmu is None
 
 
-def test_communication_points_from_step_count(fmu_dir):  # noqa: F811
-    p = _participant(fmu_dir, "threshold_spring_mass")
+def test_communication_points_from_step_count(fmu_dir, tmp_path):  # noqa: F811
+    p = _participant(fmu_dir, "threshold_spring_mass", tmp_path)
     p.fmu = fake = _FakeSlave()
     for _ in range(3000):
         p.do_step()
@@ -64,8 +65,8 @@ def test_communication_points_from_step_count(fmu_dir):  # noqa: F811
     assert all(t + h == (n + 1) * 1e-3 for n, (t, h) in enumerate(fake.calls))  # lands on t_{n+1}
 
 
-def test_fmi3_terminate_request_is_an_error(fmu_dir):  # noqa: F811
-    p = _participant(fmu_dir, "threshold_spring_mass_fmi3")
+def test_fmi3_terminate_request_is_an_error(fmu_dir, tmp_path):  # noqa: F811
+    p = _participant(fmu_dir, "threshold_spring_mass_fmi3", tmp_path)
     assert p.fmi3
     p.fmu = _FakeSlave(fmi3_result=(False, True, False, 0.5))
     with pytest.raises(FmuError) as info:
@@ -73,8 +74,8 @@ def test_fmi3_terminate_request_is_an_error(fmu_dir):  # noqa: F811
     assert info.value.status == "Discard" and "asked to terminate the simulation" in str(info.value)
 
 
-def test_state_support_required_for_rollback(fmu_dir):  # noqa: F811
-    p = _participant(fmu_dir, "threshold_spring_mass")
+def test_state_support_required_for_rollback(fmu_dir, tmp_path):  # noqa: F811
+    p = _participant(fmu_dir, "threshold_spring_mass", tmp_path)
     p.md.coSimulation.canGetAndSetFMUstate = False
     with pytest.raises(FmuError, match="cannot get and set its state"):
         p.get_state()
