@@ -52,7 +52,7 @@ class FmuParticipant:
     ``roles``: {"force": name, "position": name, "velocity": name}; ``parameters``: {name: value}
     set in initialisation mode.  Use :meth:`initialize` once, then per step :meth:`set_force`,
     :meth:`do_step` and :meth:`outputs`; :meth:`close` at the end.  The FMU is unzipped into
-    ``unzip_dir`` (created; default a fresh temporary folder), which :meth:`close` and
+    ``unzip_dir`` (emptied first if it exists; default a fresh temporary folder), which :meth:`close` and
     :meth:`remove_files` delete.
     """
 
@@ -72,8 +72,10 @@ class FmuParticipant:
         self._logger = logger
         if unzip_dir is None:
             unzip_dir = tempfile.mkdtemp(prefix="cosim_fmu_")
-        else:
-            Path(unzip_dir).mkdir(parents=True, exist_ok=True)
+        else:  # a killed earlier run's files, possibly of another FMU, must not mix with these
+            import shutil
+            shutil.rmtree(unzip_dir, ignore_errors=True)
+            Path(unzip_dir).mkdir(parents=True)
         self._unzip = extract(str(self.path), unzipdir=str(unzip_dir))
         self._vr = {role: self.vars[name].valueReference for role, name in self.roles.items()}
         self.fmu = None

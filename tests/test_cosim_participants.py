@@ -112,13 +112,17 @@ def test_default_scenario_is_valid(tmp_path):
 
 
 def test_unzip_folder_is_where_asked_and_removed_by_close(fmu_dir, tmp_path):  # noqa: F811
-    """The FMU unzips into the folder given (the master's run folder), and close() removes it,
-    also for an instance never created; remove_files() alone (after an interrupt) does the same."""
+    """The FMU unzips into the folder given (the master's run folder), emptied of a killed earlier
+    run's files first, and close() removes it, also for an instance never created; remove_files()
+    alone (after an interrupt) does the same."""
     for how in ("close", "remove_files"):
         d = tmp_path / how / "fmu_unzipped"
+        (d / "binaries" / "linux64").mkdir(parents=True)  # a killed earlier run's leftovers
+        (d / "binaries" / "linux64" / "other_model.so").write_bytes(b"stale")
         p = FmuParticipant(fmu_dir / "threshold_spring_mass.fmu",
                            {"force": "F_wall", "position": "x_wall", "velocity": "v_wall"}, unzip_dir=d)
         assert (d / "modelDescription.xml").is_file() and (d / "binaries").is_dir()
+        assert not (d / "binaries" / "linux64" / "other_model.so").exists()
         getattr(p, how)()
         assert not d.exists() and d.parent.is_dir()
         p.remove_files()  # a second time is harmless
