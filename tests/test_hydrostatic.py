@@ -7,6 +7,7 @@ import pytest
 
 from fluid_isph.cases import hydrostatic
 from fluid_isph.particles import FLUID
+from pools import one_thread_pool
 
 DR = 0.01
 DEPTHS = (0.2, 0.3, 0.4)
@@ -15,8 +16,6 @@ DEPTHS = (0.2, 0.3, 0.4)
 def _run(depth, out):
     """One tank through the case command in a worker process of :func:`tanks`: the exit code and
     the fluid particles' final positions (the time series is on disk in ``out``)."""
-    import numba
-    numba.set_num_threads(1)  # one per core
     args = hydrostatic.parser().parse_args(
         ["--depth", str(depth), "--dr", str(DR), "--t-end", "1.0", "--out", str(out), "--no-progress"])
     code, solver, _ = hydrostatic.run(args)
@@ -27,12 +26,9 @@ def _run(depth, out):
 
 @pytest.fixture(scope="module")
 def tanks(tmp_path_factory):
-    """The three tanks side by side in two processes of one thread each: at 1000-2000 particles a
-    step gains little from a second thread, and each run is deterministic on any thread count."""
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
+    """The three tanks side by side in two one-thread processes."""
     outs = {d: tmp_path_factory.mktemp(f"hydrostatic_{d}") for d in DEPTHS}
-    with ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("spawn")) as pool:
+    with one_thread_pool() as pool:
         yield {d: (outs[d], pool.submit(_run, d, outs[d])) for d in DEPTHS}
 
 

@@ -7,6 +7,7 @@ import pytest
 from fluid_isph.cases.standing_wave import build, energy_peaks, extrema, kinetic_energy, modal_amplitude, zero_crossings
 from fluid_isph.solver import Solver, SolverConfig
 from fluid_isph.theory import standing_wave_omega, standing_wave_velocity
+from pools import one_thread_pool
 
 
 def test_linear_mode_is_divergence_free_and_satisfies_the_boundary_conditions():
@@ -26,8 +27,6 @@ def test_linear_mode_is_divergence_free_and_satisfies_the_boundary_conditions():
 def _run(t_periods, **options):
     """The tank at dr = 0.01 (20 layers), a = 0.02 m (a/d = 0.1) run for ``t_periods`` linear
     periods: the period, the times, the modal amplitudes and the kinetic energies."""
-    import numba
-    numba.set_num_threads(1)  # in a worker process of :func:`runs`, one per core
     dr, a = 0.01, 0.02
     P, T = build(dr, a)
     s = Solver(P, SolverConfig(dr=dr, dt=5e-4, **options))
@@ -44,12 +43,8 @@ def _run(t_periods, **options):
 @pytest.fixture(scope="module")
 def runs():
     """The default scheme over 1.3 periods (the period test and the Eq. 2 damping test) and the
-    consistent gradient over 0.65 periods, side by side in two processes of one thread each: at
-    2000 particles a step gains little from a second thread, and the runs are independent (each
-    deterministic, the same on any thread count)."""
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-    with ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("spawn")) as pool:
+    consistent gradient over 0.65 periods, side by side in two one-thread processes."""
+    with one_thread_pool() as pool:
         default = pool.submit(_run, 1.3)
         mps = pool.submit(_run, 0.65, gradient="mps", shifting_near_surface=True, shifting_vfloor=0.5)
         yield {"default": default, "mps": mps}
