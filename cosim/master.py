@@ -312,9 +312,9 @@ def _run_scenario(sc, run_dir, progress, echo, stop) -> int:
                 # with os._exit right after this, so nothing is lost
                 log.info("the structure FMU instance is left as it is (no terminate/freeInstance) after "
                          + ("the interrupt" if code == EXIT_INTERRUPT else "its Fatal status"))
+                structure.remove_files()
             else:
-                structure.close()
-            structure.remove_files()
+                structure.close()  # removes the files too
         (log.info if code == EXIT_OK else log.error)(message)
         for h in list(log.handlers):
             h.flush()

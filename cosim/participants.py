@@ -11,6 +11,7 @@
 from __future__ import annotations
 
 import math
+import shutil
 import tempfile
 from pathlib import Path
 from typing import Dict, List, Optional, Tuple
@@ -73,7 +74,6 @@ class FmuParticipant:
         if unzip_dir is None:
             unzip_dir = tempfile.mkdtemp(prefix="cosim_fmu_")
         else:  # a killed earlier run's files, possibly of another FMU, must not mix with these
-            import shutil
             shutil.rmtree(unzip_dir, ignore_errors=True)
             Path(unzip_dir).mkdir(parents=True)
         self._unzip = extract(str(self.path), unzipdir=str(unzip_dir))
@@ -234,7 +234,6 @@ class FmuParticipant:
         """Delete the unzipped FMU. Safe with the instance still alive (its shared library and
         Python resources are loaded by then), so also after an interrupt or a Fatal status, when
         :meth:`close` must not be called."""
-        import shutil
         shutil.rmtree(self._unzip, ignore_errors=True)
 
 
