@@ -5,8 +5,9 @@
 Runs ``python -m fluid_isph.cases.fixed_wall`` (every option not listed here is passed on to it,
 e.g. ``--dr 0.008 --dt auto --h-ratio 1.3``) and, after every step, reads the surface the way
 DualSPHysics' MeasureTool does: along a vertical line, the height where the fluid's kernel sum
-sum_j V_j W(r - r_j, h) falls to half its value at 0.3 h above the floor on the same line (the
-wall's cut of the support divides out; on a resting lattice the half level is the surface).
+sum_j V_j W(r - r_j, h), with the run's kernel and h, falls to half its value at 0.3 h above the
+floor on the same line (the wall's cut of the support divides out; on a resting lattice the half
+level is the surface).
 Lines at ``--wall-offsets`` particle spacings in front of the wall face and at ``--x`` positions.
 
 Writes DIR/kernel_gauge.csv (t, the case's runup R/h, the kernel heights over h at each wall
@@ -22,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 
-def half_level(xp, x, y, h, vol, y_lo, y_hi, dy):
+def half_level(xp, x, y, h, kernel, vol, y_lo, y_hi, dy):
     """Height where sum_j vol W(|(xp, y) - r_j|, h) first falls below half its value at y_lo."""
     from fluid_isph.kernels import w
 
@@ -30,7 +31,7 @@ def half_level(xp, x, y, h, vol, y_lo, y_hi, dy):
     xs, ys_p = x[sel], y[sel]
     ys = np.arange(y_lo, y_hi, dy)
     r = np.hypot(xp - xs[None, :], ys[:, None] - ys_p[None, :])
-    s = w(r.ravel(), h).reshape(r.shape).sum(axis=1) * vol
+    s = w(r.ravel(), h, kernel).reshape(r.shape).sum(axis=1) * vol
     below = np.flatnonzero(s < 0.5 * s[0])
     if below.size == 0 or below[0] == 0:
         return np.nan
@@ -60,15 +61,15 @@ def main(argv=None):
         case_args += ["--gauges", ",".join(f"{x:g}" for x in xs)]
     args = fixed_wall.parser().parse_args(case_args + ["--no-progress"])
     tank = fixed_wall.setup(args)
-    dr, h, depth = tank.cfg.dr, tank.solver.cfg.h, tank.depth
+    dr, h, kernel, depth = tank.cfg.dr, tank.solver.cfg.h, tank.solver.cfg.kernel, tank.depth
     rows = []
 
     def on_step(tk, rd):
         P, fr = tk.P, tk.solver.fluid_rows
         x, y = P.x[fr], P.y[fr]
         face = tk.seawall_x0 + tk.wall_x
-        wall = [half_level(face - d * dr, x, y, h, dr * dr, 0.3 * depth, 2.5 * depth, dr / 20) for d in offs]
-        lines = [half_level(xp, x, y, h, dr * dr, 0.3 * depth, 2.0 * depth, dr / 20) for xp in xs]
+        wall = [half_level(face - d * dr, x, y, h, kernel, dr * dr, 0.3 * depth, 2.5 * depth, dr / 20) for d in offs]
+        lines = [half_level(xp, x, y, h, kernel, dr * dr, 0.3 * depth, 2.0 * depth, dr / 20) for xp in xs]
         rule = [rd["gauges"][f"eta_x{xp:.2f}"] for xp in xs]
         rows.append([rd["t"], rd["runup"] / depth, *[(v - depth) / depth for v in wall],
                      *[v / depth for v in rule], *[(v - depth) / depth for v in lines]])
