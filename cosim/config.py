@@ -42,7 +42,7 @@ ACCELERATIONS = ("constant", "aitken", "iqn-ils")  # cosim.coupling.ACCELERATION
 # [fluid] keys added after the first release: a scenario that leaves them at their FluidSection
 # defaults keeps its earlier sweep digest (cosim.sweep.scenario_digest)
 LATER_FLUID_KEYS = ("gradient", "shifting", "shifting_near_surface", "shifting_vfloor", "surface_offset", "kernel",
-                    "density_relax", "dry_rule")
+                    "density_relax", "dry_rule", "shifting_correct")
 
 
 class ScenarioError(ValueError):
@@ -104,6 +104,7 @@ class FluidSection(_Section):
     kernel: Literal[KERNELS] = "cubic"
     density_relax: float = Field(0.0, ge=0.0, le=0.5, allow_inf_nan=False)
     dry_rule: Literal[DRY_RULES] = "full"
+    shifting_correct: bool = False
     surrogate: Optional[SurrogateSection] = None
 
 

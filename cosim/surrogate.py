@@ -61,6 +61,7 @@ class WaveTankConfig:
     kernel: str = "cubic"
     density_relax: float = 0.0
     dry_rule: str = "full"
+    shifting_correct: bool = False
     # surrogate options
     amplitude: float = 1.8
     t_peak: float = 2.2

@@ -209,6 +209,48 @@ def shifting(sx, sy, vx, vy, surf, rows, coeff, h, dt, cap, vfloor=0.0):
     return dx, dy
 
 
+@nb.njit(cache=True, parallel=True)
+def shift_velocity_correction(vx, vy, x, y, vol, start, nbr, gx, gy, f, rows, dx, dy):
+    """Velocity of a shifted particle at its new position, v_i + (dr_i . grad) v_i (the Taylor
+    correction of Xu et al. 2009 and Lind et al. 2012), with the corrected gradient of
+    :func:`corrected_gradient` (exact for linear fields). Not in the paper: without it a shift
+    carries the particle's old velocity to a place where the flow is different, which smears
+    the velocity field like a diffusion (docs/validation.md, session 14). Returns the new
+    (vx, vy) of ``rows``; other entries are copies of the inputs. The neighbours' velocities
+    are the ones passed in (the solver gives wall particles the fluid's extrapolation, so that
+    a free-slip wall adds no shear)."""
+    ox = vx.copy()
+    oy = vy.copy()
+    for ii in nb.prange(rows.size):
+        i = rows[ii]
+        if dx[i] == 0.0 and dy[i] == 0.0:
+            continue
+        b00, b01, b10, b11, _, _, _, _ = _moments(i, x, y, vol, start, nbr, gx, gy, f)
+        det = b00 * b11 - b01 * b10
+        if abs(det) <= 1e-12:
+            continue
+        ax = 0.0
+        ay = 0.0
+        bx = 0.0
+        by = 0.0
+        for k in range(start[i], start[i + 1]):
+            j = nbr[k]
+            du = vol[j] * (vx[j] - vx[i])
+            dv = vol[j] * (vy[j] - vy[i])
+            ax += du * gx[k]
+            ay += du * gy[k]
+            bx += dv * gx[k]
+            by += dv * gy[k]
+        # L (sum) with L = B^-1: the corrected gradients of vx and vy
+        uxx = (b11 * ax - b01 * ay) / det
+        uxy = (-b10 * ax + b00 * ay) / det
+        vyx = (b11 * bx - b01 * by) / det
+        vyy = (-b10 * bx + b00 * by) / det
+        ox[i] = vx[i] + dx[i] * uxx + dy[i] * uxy
+        oy[i] = vy[i] + dx[i] * vyx + dy[i] * vyy
+    return ox, oy
+
+
 def free_surface(div_r, sx, sy, h, rows, threshold=1.5, normal_threshold=0.3):
     """Free-surface flags: div r < threshold (Eq. 13, 1.5 as in the paper) or a cut kernel
     support |S_i| h > normal_threshold with div r below its bulk value 2. The second test

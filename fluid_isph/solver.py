@@ -6,7 +6,8 @@ One step, n -> n+1:
   3. moving wall sets go to their t^{n+1} position and velocity;
   4. free surface from the position divergence at r* (Eq. 13, threshold 1.5);
   5. PPE (Eq. 11, Laplacian Eq. 4 or Schwaiger's, source Eq. 12) solved for p^{n+1};
-  6. corrector, Eqs. 9-10: v^{n+1} = v* - (grad P / rho) dt, r^{n+1} = r^n + (v^{n+1} + v^n) dt/2.
+  6. corrector, Eqs. 9-10: v^{n+1} = v* - (grad P / rho) dt, r^{n+1} = r^n + (v^{n+1} + v^n) dt/2;
+  7. particle shifting (not in the paper), with ``shifting_correct`` the velocity moved with it.
 """
 import math
 import time
@@ -86,6 +87,7 @@ class SolverConfig:
     shifting: float = 2.0
     shifting_near_surface: bool = False
     shifting_vfloor: float = 0.0
+    shifting_correct: bool = False
     wall_guard: bool = True
     skin: float = 0.3
     eta_ratio: float = 0.1
@@ -326,6 +328,14 @@ class Solver:
             along = near if cfg.shifting_near_surface else surf
             dx, dy = ops.shifting(s_x, s_y, P.vx, P.vy, along, fr, cfg.shifting, h, dt, 0.1 * cfg.dr,
                                   cfg.shifting_vfloor)
+            if cfg.shifting_correct:
+                # walls as the fluid's extrapolation (as in div v): a free-slip wall adds no shear
+                ux, uy = P.vx.copy(), P.vy.copy()
+                ux[wr] = gvx[wr]
+                uy[wr] = gvy[wr]
+                vx1, vy1 = ops.shift_velocity_correction(ux, uy, P.x, P.y, P.vol, st, nb, gx, gy, f, fr, dx, dy)
+                P.vx[fr] = vx1[fr]
+                P.vy[fr] = vy1[fr]
             P.x[fr] += dx[fr]
             P.y[fr] += dy[fr]
         if cfg.wall_guard:

@@ -48,6 +48,7 @@ class WaveTankConfig:
     shifting: float = 2.0
     shifting_near_surface: bool = False
     shifting_vfloor: float = 0.0
+    shifting_correct: bool = False
     gradient: str = "symmetric"
     surface_offset: float = 0.5
     gauges: tuple = (0.5, 1.0, 1.5, 2.0)
@@ -74,7 +75,8 @@ class WaveTankConfig:
                             density_relax=self.density_relax, dry_rule=self.dry_rule, solver=self.solver, tol=self.tol,
                             laplacian=self.laplacian, shifting=self.shifting, u_ref=u_ref,
                             surface_offset=self.surface_offset, shifting_near_surface=self.shifting_near_surface,
-                            shifting_vfloor=self.shifting_vfloor, gradient=self.gradient)
+                            shifting_vfloor=self.shifting_vfloor, gradient=self.gradient,
+                            shifting_correct=self.shifting_correct)
 
     def validate(self):
         """Raise ValueError naming the parameter, its value and the allowed range (no compute)."""

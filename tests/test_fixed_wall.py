@@ -96,11 +96,13 @@ def test_help_documents_every_option():
 
 def test_scheme_options_reach_the_solver(tmp_path):
     cfg = fixed_wall.make_config(args_for(["--gradient", "mps", "--shifting", "1", "--shifting-near-surface",
-                                           "--shifting-vfloor", "0.5"], tmp_path))
+                                           "--shifting-vfloor", "0.5", "--shifting-correct"], tmp_path))
     sc = cfg.solver_config()
-    assert (sc.gradient, sc.shifting, sc.shifting_near_surface, sc.shifting_vfloor) == ("mps", 1.0, True, 0.5)
+    assert (sc.gradient, sc.shifting, sc.shifting_near_surface, sc.shifting_vfloor, sc.shifting_correct) == (
+        "mps", 1.0, True, 0.5, True)
     sc = fixed_wall.make_config(args_for([], tmp_path)).solver_config()  # defaults: Eq. 2, A = 2, no floor
-    assert (sc.gradient, sc.shifting, sc.shifting_near_surface, sc.shifting_vfloor) == ("symmetric", 2.0, False, 0.0)
+    assert (sc.gradient, sc.shifting, sc.shifting_near_surface, sc.shifting_vfloor, sc.shifting_correct) == (
+        "symmetric", 2.0, False, 0.0, False)
     assert (sc.kernel, sc.density_relax, sc.h_ratio, sc.dry_rule) == ("cubic", 0.0, 1.2, "full")
     sc = fixed_wall.make_config(args_for(["--kernel", "wendland", "--h-ratio", "1.6", "--density-relax", "0.05",
                                           "--dry-rule", "hydrostatic"], tmp_path)).solver_config()

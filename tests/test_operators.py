@@ -191,6 +191,60 @@ def test_shifting_moves_particles_toward_voids_and_along_the_surface():
     assert np.hypot(cx, cy).max() <= 1e-4 * (1 + 1e-12)
 
 
+def _shift_correction_block():
+    x, y, vol, _ = block(16, 12)
+    # a disordered block, cut supports at every edge
+    x = x + 0.2 * DR * np.sin(5.3 * np.arange(x.size))
+    y = y + 0.2 * DR * np.cos(2.9 * np.arange(x.size))
+    nl, (w, gx, gy, f) = pairs(x, y)
+    rows = np.arange(x.size)
+    # shifts of up to 0.1 dr in every direction (the solver's cap), none on every fifth particle
+    dx = 0.1 * DR * np.sin(1.7 * rows)
+    dy = 0.1 * DR * np.cos(4.1 * rows)
+    dx[::5] = 0.0
+    dy[::5] = 0.0
+    return x, y, vol, nl, gx, gy, f, rows, dx, dy
+
+
+def test_shift_velocity_correction_is_exact_for_a_linear_flow():
+    """v_i + (d_i . grad) v_i = v(r_i + d_i) for a linear field, at the edges too (corrected
+    gradient); an unshifted particle keeps its velocity bit for bit."""
+    x, y, vol, nl, gx, gy, f, rows, dx, dy = _shift_correction_block()
+    vx = 0.3 + 2.0 * x - 1.5 * y
+    vy = -0.2 + 0.7 * x + 4.0 * y
+    ox, oy = ops.shift_velocity_correction(vx, vy, x, y, vol, nl.start, nl.nbr, gx, gy, f, rows, dx, dy)
+    xs, ys = x + dx, y + dy
+    assert np.abs(ox - (0.3 + 2.0 * xs - 1.5 * ys)).max() < 1e-10
+    assert np.abs(oy - (-0.2 + 0.7 * xs + 4.0 * ys)).max() < 1e-10
+    assert np.array_equal(ox[::5], vx[::5]) and np.array_equal(oy[::5], vy[::5])
+    # only the listed rows are corrected
+    part = rows[rows % 2 == 1]
+    px, _ = ops.shift_velocity_correction(vx, vy, x, y, vol, nl.start, nl.nbr, gx, gy, f, part, dx, dy)
+    assert np.array_equal(px[part], ox[part]) and np.array_equal(px[rows % 2 == 0], vx[rows % 2 == 0])
+
+
+def test_shift_velocity_correction_error_falls_with_resolution():
+    """For a curved flow what the correction leaves is the gradient's error times the shift: a
+    tenth of the uncorrected error v(r_i) - v(r_i + d_i) for a flow of wavelength 16 dr, and
+    falling by more than 2.5 (measured 3.2) relative to it when the wavelength doubles; the
+    uncorrected error does not depend on the resolution that way."""
+    x, y, vol, nl, gx, gy, f, rows, dx, dy = _shift_correction_block()
+    inner = rows[(x > 3 * DR) & (x < 13 * DR) & (y > 3 * DR) & (y < 9 * DR) & (np.hypot(dx, dy) > 0)]
+    ratio = []
+    for wavelength in (16 * DR, 32 * DR):
+        k = 2.0 * np.pi / wavelength
+
+        def field(px, py):
+            return np.sin(k * px) * np.cos(k * py), 0.5 * np.cos(k * px + 0.3) * np.sin(k * py)
+
+        vx, vy = field(x, y)
+        ox, oy = ops.shift_velocity_correction(vx, vy, x, y, vol, nl.start, nl.nbr, gx, gy, f, rows, dx, dy)
+        ex, ey = field(x + dx, y + dy)
+        ratio.append(np.hypot(ox - ex, oy - ey)[inner].max() / np.hypot(vx - ex, vy - ey)[inner].max())
+    assert ratio[0] < 0.12
+    assert ratio[0] / ratio[1] > 2.5
+
+
 def test_wall_guard_returns_particles_that_crossed_a_face():
     P = build_tank(0.2, 0.1, DR, h_ratio=1.2)
     fr = P.fluid.astype(np.int64)

@@ -89,6 +89,8 @@ def parser():
                     help="particle shifting coefficient A of D = A h |v| dt, in [0, 10]; 0 = off (default 2)")
     ap.add_argument("--shifting-near-surface", action="store_true",
                     help="shift the free surface and its first neighbours along the surface only (default: the surface only)")
+    ap.add_argument("--shifting-correct", action="store_true",
+                    help="move each shifted particle's velocity with it, v + (dr . grad) v (Xu et al. 2009; default off)")
     ap.add_argument("--shifting-vfloor", type=float, default=0.0, metavar="U",
                     help="shifting speed floor U [m/s], D = A h max(|v|, U) dt, in [0, 10] (default 0)")
     ap.add_argument("--kernel", default="cubic", help=f"smoothing kernel: {', '.join(KERNELS)} (default cubic, the paper's)")
@@ -171,6 +173,7 @@ def make_config(args):
         t_end=args.t_end, wall="fixed", wall_travel=0.0, paddle=args.paddle, start_fraction=args.start_fraction,
         h_ratio=args.h_ratio, solver=args.solver, tol=args.tol, laplacian=args.laplacian, gauges=gauges,
         gradient=args.gradient, shifting=args.shifting, shifting_near_surface=args.shifting_near_surface,
+        shifting_correct=args.shifting_correct,
         shifting_vfloor=args.shifting_vfloor, kernel=args.kernel, density_relax=args.density_relax,
         dry_rule=args.dry_rule,
     )
