@@ -31,6 +31,11 @@ the sampled surface profiles and the tables as CSV.
    the 0.2 m depth (12.5 layers; the lattice would hold 0.192 m of water, a 4 % depth error that
    would swamp the runup error), and the case command refuses it.
 
+``--dt auto`` runs the case with its CFL-adaptive step; the series are then resampled on a uniform
+grid of AUTO_GRID seconds for the force's moving average and the peak spacing (maxima and their
+times come from the steps themselves) and the profiles are interpolated linearly in time between
+the two steps around 1.60 s and 1.89 s.
+
 Threads: numba runs with ``--threads`` threads (default 1) and OpenBLAS with 1 unless
 OPENBLAS_NUM_THREADS is set: on the shared 2-core machine that was the fastest setting
 (docs/benchmarks.md). At dr = 0.008 a 4 s run is 8000 steps of ~50 ms single-threaded there,
@@ -69,6 +74,24 @@ LENGTH = 2.5
 T_END = 4.0
 PROFILE_TIMES = (1.60, 1.89)
 STUDY_RATIO = 0.3
+AUTO_GRID = 2.5e-4  # [s] uniform resampling of an adaptive run's series (force smoothing, peak spacing)
+
+
+def _dt_text(dt):
+    return "auto (CFL-adaptive)" if dt == "auto" else f"{dt:g} s"
+
+
+def _dt(text):
+    """--dt: a number > 0 [s] or 'auto'."""
+    if text == "auto":
+        return text
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--dt = {text!r} is not allowed; it must be a number > 0 [s] or 'auto'") from None
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"--dt = {text!r} is not allowed; it must be a number > 0 [s] or 'auto'")
+    return v
 
 
 def fmt(v, spec):
@@ -98,12 +121,22 @@ def run_case(eps, dr, dt, data_dir, t_end=T_END, case_options=()):
     args = fixed_wall.parser().parse_args(argv)
     xg = (np.arange(int(round(LENGTH / dr))) + 0.5) * dr
     profiles = {}
-    want = {int(round(tp / dt)): tp for tp in PROFILE_TIMES}
+    want = {int(round(tp / dt)): tp for tp in PROFILE_TIMES} if dt != "auto" else {}
+    last = {}
 
     def sample(tank, reading):
-        tp = want.get(tank.n_step)
-        if tp is not None:
-            profiles[tp] = tank.surface(xg).copy()
+        if dt != "auto":
+            tp = want.get(tank.n_step)
+            if tp is not None:
+                profiles[tp] = tank.surface(xg).copy()
+            return
+        # adaptive steps: the profile at tp interpolated linearly between the steps around it
+        eta = tank.surface(xg).copy()
+        for tp in PROFILE_TIMES:
+            if tp not in profiles and tank.t >= tp and last:
+                a = (tp - last["t"]) / (tank.t - last["t"])
+                profiles[tp] = (1.0 - a) * last["eta"] + a * eta
+        last.update(t=tank.t, eta=eta)
 
     t0 = time.perf_counter()
     code, tank, rows = fixed_wall.run(args, on_step=sample)
@@ -111,6 +144,11 @@ def run_case(eps, dr, dt, data_dir, t_end=T_END, case_options=()):
     print(f"  run {name}: exit {code}, {len(rows)} steps in {wall:.0f} s ({1e3 * wall / max(len(rows), 1):.1f} ms/step)",
           flush=True)
     ts = {k: np.array([r[k] for r in rows]) for k in (rows[0] if rows else {})}
+    raw = ts
+    if dt == "auto" and len(ts.get("t", [])) > 1:
+        # uniform samples for the force's moving average and peak spacing; maxima from the steps
+        grid = np.arange(ts["t"][0], ts["t"][-1], AUTO_GRID)
+        ts = {k: np.interp(grid, raw["t"], v) for k, v in raw.items()}
     if profiles:
         header = ["x"]
         cols = [xg]
@@ -118,7 +156,8 @@ def run_case(eps, dr, dt, data_dir, t_end=T_END, case_options=()):
             header += [f"eta_sim_t{tp:.2f}", f"eta_theory_t{tp:.2f}"]
             cols += [eta, theory_profile(xg, tp, eps, tank.paddle)]
         write_csv(data_dir / f"profiles_{name}.csv", header, np.column_stack(cols).tolist())
-    return {"eps": eps, "dr": dr, "dt": dt, "code": code, "ts": ts, "profiles": profiles, "x": xg,
+    return {"eps": eps, "dr": dr, "dt": AUTO_GRID if dt == "auto" else dt, "code": code, "ts": ts, "raw": raw,
+            "profiles": profiles, "x": xg,
             "paddle": tank.paddle, "wall_s": wall, "name": name}
 
 
@@ -201,7 +240,7 @@ def plot_profiles(results, path):
 
 # -- 2. runup ---------------------------------------------------------------------------
 def runup_stats(res):
-    ts = res["ts"]
+    ts = res["raw"]
     if not len(ts.get("t", [])):
         return None, None
     j = int(np.argmax(ts["runup_over_h"]))
@@ -249,7 +288,8 @@ def force_peaks(res, smooth_s, prominence):
     idx, props = find_peaks(np.where(win, fs, -np.inf), prominence=prominence, height=1 + 0.5 * (fmax - 1),
                             distance=max(1, int(round(0.5 * tau / res["dt"]))))
     return {"t0": t0, "tau": tau, "fs": fs, "peaks": idx, "prom": props.get("prominences", []),
-            "raw_max": float(f[t > fixed_wall.SETTLE_TIME].max()), "smooth_max": float(fmax)}
+            "raw_max": float(res["raw"]["force_ratio"][res["raw"]["t"] > fixed_wall.SETTLE_TIME].max()),
+            "smooth_max": float(fmax)}
 
 
 def plot_forces(results, fp, path):
@@ -308,7 +348,8 @@ def main(argv=None):
                                  "Application I (Figs. 2, 3, 5) and a resolution study.")
     ap.add_argument("--dr", type=float, default=None, help="particle spacing of the H/h sweep [m] (default 0.008, "
                     "--quick 0.02)")
-    ap.add_argument("--dt", type=float, default=5e-4, help="time step [s] (default 5e-4)")
+    ap.add_argument("--dt", type=_dt, default=5e-4,
+                    help="time step [s], or auto: the case's CFL-adaptive step (default 5e-4)")
     ap.add_argument("--quick", action="store_true",
                     help="coarse smoke version: dr = 0.02, H/h = 0.3 and 0.5, resolution study dr = 0.04, 0.02")
     ap.add_argument("--ratios", default=None, help="H/h values of the sweep (default 0.1,...,0.6; --quick 0.3,0.5)")
@@ -344,7 +385,7 @@ def main(argv=None):
             return 1
     load0 = os.getloadavg()[0]
     t_start = time.perf_counter()
-    print(f"validate_fixed_wall: dr = {dr:g}, dt = {args.dt:g}, H/h = {ratios}, study dr = {study_dr}, "
+    print(f"validate_fixed_wall: dr = {dr:g}, dt = {_dt_text(args.dt)}, H/h = {ratios}, study dr = {study_dr}, "
           f"numba threads {numba.get_num_threads()}, OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}, "
           f"load {load0:.1f}", flush=True)
 
@@ -357,7 +398,7 @@ def main(argv=None):
 
     md = [f"# Fixed-seawall validation (Liang et al. 2017, Application I)\n",
           f"Command: `python bench/validate_fixed_wall.py {' '.join(argv if argv is not None else sys.argv[1:])}`; "
-          f"tank {LENGTH} m x {DEPTH} m, Goring paddle, t_end = {args.t_end:g} s, dt = {args.dt:g} s, "
+          f"tank {LENGTH} m x {DEPTH} m, Goring paddle, t_end = {args.t_end:g} s, dt = {_dt_text(args.dt)}, "
           f"numba threads {numba.get_num_threads()}; load avg {load0:.1f} at start; "
           f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}.\n"]
     failed = [r for r in results + study if r["code"] != 0]
