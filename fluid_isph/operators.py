@@ -218,7 +218,8 @@ def shift_velocity_correction(vx, vy, x, y, vol, start, nbr, gx, gy, f, rows, dx
     the velocity field like a diffusion (docs/validation.md, session 14). Returns the new
     (vx, vy) of ``rows``; other entries are copies of the inputs. The neighbours' velocities
     are the ones passed in (the solver gives wall particles the fluid's extrapolation, so that
-    a free-slip wall adds no shear)."""
+    a free-slip wall adds no shear); the solver passes the step's pairs, whose kernel gradients
+    are those at the predicted positions."""
     ox = vx.copy()
     oy = vy.copy()
     for ii in nb.prange(rows.size):
