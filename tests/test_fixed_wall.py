@@ -209,16 +209,18 @@ def test_adaptive_dt_obeys_the_cfl_rule_and_the_cap(tmp_path):
     assert np.allclose(np.diff([0.0] + t), seen, rtol=0, atol=1e-12)
 
 
-SCHEME = ["--h-ratio", "1.3", "--shifting-near-surface", "--density-relax", "0.05", "--dry-rule", "hydrostatic"]
+SCHEME = ["--h-ratio", "1.3", "--shifting-near-surface", "--density-relax", "0.05", "--dry-rule", "hydrostatic",
+          "--shifting-correct"]
 
 
 def test_coarse_runup_within_ten_percent_of_su_mirie(tmp_path):
     """H/h = 0.3 at dr = 0.02 (10 particle layers) with the validation's scheme (docs/validation.md,
-    session 8) and the CFL-adaptive step: the maximum runup is within 10 % of Su & Mirie's
-    third-order R/h = 0.6653, and it happens when the crest reaches the wall. Measured R/h 0.6337
-    (-4.7 %) in 713 steps of up to 4.1e-3 s (0.6588, -1.0 %, at dt = 5e-4 s: at this spacing the
-    adaptive step is not converged in dt, docs/validation.md); the default scheme, at its converged
-    dt = 2.5e-4 s, gave 0.610 (-8.3 %) in 16 times the steps."""
+    sessions 8 and 14) and the CFL-adaptive step: the maximum runup is within 10 % of Su & Mirie's
+    third-order R/h = 0.6653, and it happens when the crest reaches the wall. Measured R/h 0.6469
+    (-2.8 %) in 713 steps of up to 4.1e-3 s, 0.6476 at dt = 5e-4 s. Without the shifting's
+    velocity correction: 0.6337 and 0.6588 (at this spacing the adaptive step was not converged in
+    dt); the default scheme, at its converged dt = 2.5e-4 s, gave 0.610 (-8.3 %) in 16 times the
+    steps."""
     from fluid_isph.theory import su_mirie_runup
 
     t_end = 2.9  # the crest reaches the wall at about 2.6 s
