@@ -329,11 +329,11 @@ class Solver:
             dx, dy = ops.shifting(s_x, s_y, P.vx, P.vy, along, fr, cfg.shifting, h, dt, 0.1 * cfg.dr,
                                   cfg.shifting_vfloor)
             if cfg.shifting_correct:
-                # walls as the fluid's extrapolation (as in div v): a free-slip wall adds no shear
-                ux, uy = P.vx.copy(), P.vy.copy()
-                ux[wr] = gvx[wr]
-                uy[wr] = gvy[wr]
-                vx1, vy1 = ops.shift_velocity_correction(ux, uy, P.x, P.y, P.vol, st, nb, gx, gy, f, fr, dx, dy)
+                # the div v field with the corrected fluid velocities: walls keep the fluid's
+                # extrapolation, so a free-slip wall adds no shear
+                ex[fr] = P.vx[fr]
+                ey[fr] = P.vy[fr]
+                vx1, vy1 = ops.shift_velocity_correction(ex, ey, P.x, P.y, P.vol, st, nb, gx, gy, f, fr, dx, dy)
                 P.vx[fr] = vx1[fr]
                 P.vy[fr] = vy1[fr]
             P.x[fr] += dx[fr]
