@@ -81,19 +81,6 @@ def _dt_text(dt):
     return "auto (CFL-adaptive)" if dt == "auto" else f"{dt:g} s"
 
 
-def _dt(text):
-    """--dt: a number > 0 [s] or 'auto'."""
-    if text == "auto":
-        return text
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"--dt = {text!r} is not allowed; it must be a number > 0 [s] or 'auto'") from None
-    if not (math.isfinite(v) and v > 0):
-        raise argparse.ArgumentTypeError(f"--dt = {text!r} is not allowed; it must be a number > 0 [s] or 'auto'")
-    return v
-
-
 def fmt(v, spec):
     return "n/a" if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, spec)
 
@@ -130,13 +117,16 @@ def run_case(eps, dr, dt, data_dir, t_end=T_END, case_options=()):
             if tp is not None:
                 profiles[tp] = tank.surface(xg).copy()
             return
-        # adaptive steps: the profile at tp interpolated linearly between the steps around it
-        eta = tank.surface(xg).copy()
+        # adaptive steps: the profile at tp interpolated linearly between the two steps around it,
+        # the surface read on those two only (a read costs about a tenth of a step at dr = 0.008)
         for tp in PROFILE_TIMES:
-            if tp not in profiles and tank.t >= tp and last:
+            if tp in profiles:
+                continue
+            if tank.t >= tp and last:
                 a = (tp - last["t"]) / (tank.t - last["t"])
-                profiles[tp] = (1.0 - a) * last["eta"] + a * eta
-        last.update(t=tank.t, eta=eta)
+                profiles[tp] = (1.0 - a) * last["eta"] + a * tank.surface(xg)
+            elif tank.t < tp <= tank.t + tank.dt:  # the next step (of size tank.dt) reaches tp
+                last.update(t=tank.t, eta=tank.surface(xg).copy())
 
     t0 = time.perf_counter()
     code, tank, rows = fixed_wall.run(args, on_step=sample)
@@ -348,7 +338,7 @@ def main(argv=None):
                                  "Application I (Figs. 2, 3, 5) and a resolution study.")
     ap.add_argument("--dr", type=float, default=None, help="particle spacing of the H/h sweep [m] (default 0.008, "
                     "--quick 0.02)")
-    ap.add_argument("--dt", type=_dt, default=5e-4,
+    ap.add_argument("--dt", default="5e-4",
                     help="time step [s], or auto: the case's CFL-adaptive step (default 5e-4)")
     ap.add_argument("--quick", action="store_true",
                     help="coarse smoke version: dr = 0.02, H/h = 0.3 and 0.5, resolution study dr = 0.04, 0.02")
@@ -377,12 +367,13 @@ def main(argv=None):
     # refuse bad settings before hours of compute
     for eps, d in [(e, dr) for e in ratios] + [(STUDY_RATIO, d) for d in study_dr]:
         try:
-            fixed_wall.make_config(fixed_wall.parser().parse_args(
-                ["--H-over-h", str(eps), "--dr", str(d), "--dt", str(args.dt), "--t-end", str(args.t_end),
-                 *case_options])).validate()
+            case = fixed_wall.parser().parse_args(["--H-over-h", str(eps), "--dr", str(d), "--dt", args.dt,
+                                                   "--t-end", str(args.t_end), *case_options])
+            fixed_wall.make_config(case).validate()  # also turns case.dt into seconds, or None for auto
         except (ValueError, SystemExit) as e:
             print(f"error: H/h = {eps}, dr = {d}: {e}", file=sys.stderr)
             return 1
+    args.dt = "auto" if case.dt is None else case.dt
     load0 = os.getloadavg()[0]
     t_start = time.perf_counter()
     print(f"validate_fixed_wall: dr = {dr:g}, dt = {_dt_text(args.dt)}, H/h = {ratios}, study dr = {study_dr}, "
