@@ -9,7 +9,10 @@ hydrostatic pressure as the case does, and steps it with both walls held still. 
 ``--every`` seconds it reports the fastest fluid particle, the mean kinetic energy per unit mass
 and the free surface: the top of each particle column (highest particle centre + dr/2) minus the
 still-water depth, in particle spacings, as mean / std over each of the ``--regions`` x-ranges, and
-the two columns at the seawall, which the runup rule reads.
+the two columns at the seawall, which the runup rule reads. It also reports the lattice's
+disorder by depth: the RMS horizontal displacement from the start lattice (minus each row's mean,
+in dr) of the particles that start in the ``--disorder-x`` range, for the bottom three rows, the
+middle row and the top row (docs/validation.md, session 15: the break-up starts at the bottom).
 
 With ``--damp-until T`` every fluid velocity is multiplied by exp(-dt / TAU) after each step
 until t = T (a settling phase as SPH users run before a wave; TAU from ``--damp-tau``), and the
@@ -43,6 +46,8 @@ def main(argv=None):
     ap.add_argument("--every", type=float, default=0.25, help="report interval [s] (default 0.25)")
     ap.add_argument("--regions", default="0.2,0.6,1.0,1.4,1.8,2.2",
                     help="edges x [m] of the surface regions; the last region ends at the seawall face")
+    ap.add_argument("--disorder-x", default="0.6,1.8", metavar="X0,X1",
+                    help="x-range [m] of the start positions for the disorder by row (default 0.6,1.8)")
     ap.add_argument("--damp-until", type=float, default=0.0, metavar="T", help="damp velocities until T [s] (default 0: never)")
     ap.add_argument("--damp-tau", type=float, default=0.05, metavar="TAU", help="damping time scale [s] (default 0.05)")
     ap.add_argument("--threads", type=int, default=None, help="numba threads (default: numba's)")
@@ -72,8 +77,21 @@ def main(argv=None):
     if any(b <= a for a, b in zip(edges, edges[1:])):
         ap.error(f"--regions = {ours.regions!r} is not allowed; the edges must increase and stay before the seawall "
                  f"face at x = {face:.4g} m")
+    try:
+        dx0, dx1 = (float(v) for v in ours.disorder_x.split(","))
+    except ValueError:
+        dx0 = dx1 = float("nan")
+    if not (0.0 <= dx0 < dx1 <= face):
+        ap.error(f"--disorder-x = {ours.disorder_x!r} is not allowed; it must be X0,X1 with 0 <= X0 < X1 <= {face:.4g} m")
     names = [f"[{a:.2f},{b:.2f}]" for a, b in zip(edges, edges[1:])]
-    cols = ["t", "vmax", "ke", "wall_col0", "wall_col1"] + [f"{n}_{q}" for n in names for q in ("mean", "std")]
+    x0, y0 = P.x[fluid].copy(), P.y[fluid].copy()
+    start_row = np.rint((y0 - y0.min()) / dr).astype(np.int64)
+    top = int(start_row.max())
+    picked = {"row0": 0, "row1": 1, "row2": 2, "mid": top // 2, "top": top}
+    in_x = (x0 >= dx0) & (x0 < dx1)
+    dis_rows = {k: np.flatnonzero(in_x & (start_row == r)) for k, r in picked.items()}
+    cols = (["t", "vmax", "ke", "wall_col0", "wall_col1"] + [f"{n}_{q}" for n in names for q in ("mean", "std")]
+            + [f"disorder_{k}" for k in picked])
     ours.out.mkdir(parents=True, exist_ok=True)
     print(f"still tank: dr {dr:g}, h/dr {tank.cfg.h_ratio:g}, kernel {tank.cfg.kernel}, {fluid.size} fluid particles; "
           f"surface in units of dr (mean/std of the column tops minus still water)")
@@ -99,9 +117,13 @@ def main(argv=None):
                 for a, b in zip(edges, edges[1:]):
                     tops = column_tops(x, y, a, b, dr, tank.depth) / dr
                     row += [float(np.nanmean(tops)), float(np.nanstd(tops))]
+                for sel in dis_rows.values():
+                    d = P.x[fluid][sel] - x0[sel]
+                    row.append(float(np.sqrt(np.mean((d - d.mean()) ** 2))) / dr)
                 wr.writerow(row)
                 fh.flush()
-                print(f"{row[0]:.3f} {row[1]:.3g} {row[2]:.3g} " + " ".join(f"{v:+.2f}" for v in row[3:]), flush=True)
+                print(f"{row[0]:.3f} {row[1]:.3g} {row[2]:.3g} " + " ".join(f"{v:+.2f}" for v in row[3:-5])
+                      + " " + " ".join(f"{v:.1e}" for v in row[-5:]), flush=True)
     return 0
 
 

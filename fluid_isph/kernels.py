@@ -51,22 +51,48 @@ def kernel_dw(r, h, kernel):
     return -5.0 * s * q * t * t * t
 
 
+@nb.njit(cache=True, inline="always")
+def kernel_d2w(r, h, kernel):
+    """Second radial derivative d2W/dr2 (for the lattice stability analysis)."""
+    q = r / h
+    if q >= 2.0:
+        return 0.0
+    if kernel == CUBIC:
+        s = _SIGMA_CUBIC / (h * h * h * h)
+        if q < 1.0:
+            return s * (-3.0 + 4.5 * q)
+        return 1.5 * s * (2.0 - q)
+    s = _SIGMA_WENDLAND / (h * h * h * h)
+    t = 1.0 - 0.5 * q
+    return s * t * t * (10.0 * q - 5.0)
+
+
 @nb.njit(cache=True)
 def _eval(r, h, kernel, deriv):
     out = np.empty_like(r)
     for i in range(r.size):
-        out[i] = kernel_dw(r[i], h, kernel) if deriv else kernel_w(r[i], h, kernel)
+        if deriv == 2:
+            out[i] = kernel_d2w(r[i], h, kernel)
+        elif deriv == 1:
+            out[i] = kernel_dw(r[i], h, kernel)
+        else:
+            out[i] = kernel_w(r[i], h, kernel)
     return out
 
 
 def w(r, h, kernel="cubic"):
     """Vectorised kernel value, for tests and post-processing."""
-    return _eval(np.ascontiguousarray(r, dtype=np.float64).ravel(), float(h), KERNELS[kernel], False).reshape(np.shape(r))
+    return _eval(np.ascontiguousarray(r, dtype=np.float64).ravel(), float(h), KERNELS[kernel], 0).reshape(np.shape(r))
 
 
 def dw(r, h, kernel="cubic"):
     """Vectorised radial derivative dW/dr."""
-    return _eval(np.ascontiguousarray(r, dtype=np.float64).ravel(), float(h), KERNELS[kernel], True).reshape(np.shape(r))
+    return _eval(np.ascontiguousarray(r, dtype=np.float64).ravel(), float(h), KERNELS[kernel], 1).reshape(np.shape(r))
+
+
+def d2w(r, h, kernel="cubic"):
+    """Vectorised second radial derivative d2W/dr2."""
+    return _eval(np.ascontiguousarray(r, dtype=np.float64).ravel(), float(h), KERNELS[kernel], 2).reshape(np.shape(r))
 
 
 def kernel_value(r, h, kernel="cubic"):
