@@ -16,7 +16,9 @@ session 15).
 
 Lengths are in units of the particle spacing dr: D is returned for dr = 1 and scales as dr^-4.
 """
+import functools
 import math
+import warnings
 
 import numpy as np
 
@@ -64,6 +66,7 @@ def dynamical_matrix(k, h_ratio, kernel="cubic", lattice="square"):
     return np.einsum("...n,nab->...ab", c, H)
 
 
+@functools.lru_cache(maxsize=64)
 def lattice_stability(h_ratio, kernel="cubic", lattice="square", nk=61):
     """Most unstable mode over the Brillouin zone (an nk x nk grid of the reciprocal cell
     centred on k = 0).
@@ -90,3 +93,25 @@ def growth_rate(min_eig, p_over_rho, dr):
     """e-folding rate [1/s] of the mode with eigenvalue ``min_eig`` (dr = 1 units) under the
     background pressure P = rho * ``p_over_rho``, at spacing ``dr`` [m] (V = dr^2); 0 if stable."""
     return math.sqrt(2.0 * p_over_rho * -min_eig) / dr if min_eig < 0.0 else 0.0
+
+
+class LatticeUnstableWarning(UserWarning):
+    """The square start lattice is linearly unstable under Eq. 2's background-pressure term."""
+
+
+def check_start_lattice(kernel, h_ratio, gradient, depth, dr, g):
+    """With Eq. 2 (``gradient = 'symmetric'``), warn (:class:`LatticeUnstableWarning`) if the
+    square start lattice has an unstable mode; returns its e-folding rate [1/s] under the
+    hydrostatic pressure at the bottom (depth ``depth``), 0 if stable or another gradient."""
+    if gradient != "symmetric":
+        return 0.0
+    r = lattice_stability(float(h_ratio), kernel)
+    rate = growth_rate(r["min_eig"], g * depth, dr)
+    if rate > 0.0:
+        warnings.warn(
+            f"the square start lattice is linearly unstable under Eq. 2's pressure term with the {kernel} kernel "
+            f"at h = {h_ratio:g} dr: a transverse mode (k = ({abs(r['k'][0]):.2f}, {abs(r['k'][1]):.2f}) pi/dr) "
+            f"grows at {rate:.1f} /s at the bottom, so water at rest breaks up within about {30.0 / rate:.1g} s "
+            f"(python bench/lattice_stability.py; docs/validation.md, session 15)",
+            LatticeUnstableWarning, stacklevel=3)
+    return rate

@@ -15,6 +15,7 @@ from .diagnostics import column_top
 from .particles import FLUID, WALL, Particles
 from .ppe import SOLVERS
 from .solver import LAPLACIANS, Solver, SolverConfig
+from .stability import check_start_lattice
 from .tank import check_layers, check_positive, snap, wall_layers
 from .theory import check_wave_ratio, solitary_celerity, static_force
 from .wavemaker import PADDLE_KINDS, check_tank, make_paddle
@@ -102,7 +103,8 @@ class WaveTankConfig:
                 raise ValueError(f"gauge x = {g!r} is not allowed; allowed range (0, {self.length})")
         paddle = make_paddle(self.paddle, self.H, self.depth_eff, start_fraction=self.start_fraction)
         check_tank(paddle, self.length_eff, self.length_eff)
-        self.solver_config().validate()
+        sc = self.solver_config().validate()
+        check_start_lattice(self.kernel, self.h_ratio, self.gradient, self.depth, self.dr, sc.g)
         return self
 
 

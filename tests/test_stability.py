@@ -95,3 +95,34 @@ def test_unstable_mode_is_transverse_and_its_growth_rate_follows_the_pressure():
 def test_bad_lattice_name_is_refused():
     with pytest.raises(ValueError, match=r"lattice = 'cubic' is not allowed; allowed: square, hex"):
         lattice_vectors(1.3, "cubic")
+
+
+def test_start_lattice_check_warns_only_for_an_unstable_eq2_lattice():
+    import warnings as _w
+
+    from fluid_isph.stability import LatticeUnstableWarning, check_start_lattice
+
+    r = lattice_stability(1.3)
+    rate = growth_rate(r["min_eig"], 9.81 * 0.2, 0.008)
+    with pytest.warns(LatticeUnstableWarning) as rec:
+        assert check_start_lattice("cubic", 1.3, "symmetric", 0.2, 0.008, 9.81) == rate
+    assert len(rec) == 1
+    assert (f"unstable under Eq. 2's pressure term with the cubic kernel at h = 1.3 dr: a transverse mode "
+            f"(k = (0.80, 0.80) pi/dr) grows at {rate:.1f} /s at the bottom") in str(rec[0].message)
+    with _w.catch_warnings():
+        _w.simplefilter("error")
+        assert check_start_lattice("cubic", 1.2, "symmetric", 0.2, 0.008, 9.81) == 0.0
+        # no pair term: the consistent gradients
+        assert check_start_lattice("cubic", 1.3, "corrected", 0.2, 0.008, 9.81) == 0.0
+
+
+def test_case_command_prints_the_lattice_warning_once(capsys, tmp_path):
+    from fluid_isph.cases import fixed_wall
+
+    code = fixed_wall.main(["--H-over-h", "0.3", "--dr", "0.02", "--t-end", "0.001", "--no-progress",
+                            "--h-ratio", "1.3", "--out", str(tmp_path)])
+    assert code == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    rate = growth_rate(lattice_stability(1.3)["min_eig"], 9.81 * 0.2, 0.02)
+    assert len(err) == 1 and err[0].startswith("warning: the square start lattice is linearly unstable")
+    assert f"grows at {rate:.1f} /s at the bottom" in err[0]
