@@ -23,7 +23,7 @@ def main(argv=None):
     ap.add_argument("--dr", type=float, default=0.008, help="particle spacing [m] (default 0.008)")
     ap.add_argument("--depth", type=float, default=0.2, help="water depth for the bottom pressure [m] (default 0.2)")
     ap.add_argument("--g", type=float, default=9.81)
-    ap.add_argument("--nk", type=int, default=61, help="k grid per direction (default 61)")
+    ap.add_argument("--nk", type=int, default=121, help="k grid per direction (default 121)")
     a = ap.parse_args(argv)
     kernels = a.kernels.split(",")
     for k in kernels:

@@ -66,14 +66,18 @@ def dynamical_matrix(k, h_ratio, kernel="cubic", lattice="square"):
     return np.einsum("...n,nab->...ab", c, H)
 
 
-@functools.lru_cache(maxsize=64)
-def lattice_stability(h_ratio, kernel="cubic", lattice="square", nk=61):
+def lattice_stability(h_ratio, kernel="cubic", lattice="square", nk=121):
     """Most unstable mode over the Brillouin zone (an nk x nk grid of the reciprocal cell
     centred on k = 0).
 
     Returns a dict: ``min_eig`` (the least eigenvalue of D, dr = 1; >= 0 means stable),
     ``k`` (its wave vector in units of pi/dr) and ``transverse`` (the squared share of its
     eigenvector normal to k, 1 for a purely transverse mode)."""
+    return dict(_lattice_stability(float(h_ratio), kernel, lattice, int(nk)))
+
+
+@functools.lru_cache(maxsize=64)
+def _lattice_stability(h_ratio, kernel, lattice, nk):
     _, recip = lattice_vectors(h_ratio, lattice)
     s = np.arange(nk) / nk - 0.5
     S, T = np.meshgrid(s, s, indexing="ij")
@@ -105,7 +109,7 @@ def check_start_lattice(kernel, h_ratio, gradient, depth, dr, g):
     hydrostatic pressure at the bottom (depth ``depth``), 0 if stable or another gradient."""
     if gradient != "symmetric":
         return 0.0
-    r = lattice_stability(float(h_ratio), kernel)
+    r = lattice_stability(h_ratio, kernel)
     rate = growth_rate(r["min_eig"], g * depth, dr)
     if rate > 0.0:
         warnings.warn(
