@@ -80,7 +80,9 @@ class WaveTankConfig:
                             shifting_correct=self.shifting_correct)
 
     def validate(self):
-        """Raise ValueError naming the parameter, its value and the allowed range (no compute)."""
+        """Raise ValueError naming the parameter, its value and the allowed range (no compute);
+        warn (TankTooShortWarning, LatticeUnstableWarning) where the wave or the start lattice will
+        not behave."""
         for name in ("length", "depth", "dr", "t_end", "runup_band"):
             check_positive(name, getattr(self, name))
         check_wave_ratio(self.H_over_h)

@@ -203,8 +203,9 @@ def _parse_dt(args):
 
 
 def setup(args, stderr=None):
-    """Validate everything and build the tank (no time stepping). A TankTooShortWarning (wave
-    not fully formed before the wall) is printed once as ``warning: ...``."""
+    """Validate everything and build the tank (no time stepping). Each of the tank's warnings
+    (TankTooShortWarning: wave not fully formed before the wall; LatticeUnstableWarning: the start
+    lattice is unstable under Eq. 2) is printed once as ``warning: ...``."""
     stderr = sys.stderr if stderr is None else stderr
     cfg = make_config(args)
     with warnings.catch_warnings(record=True) as caught:
