@@ -32,6 +32,7 @@ MAX_WAVE_RATIO = 0.78  # solitary-wave breaking limit (fluid_isph.theory.MAX_WAV
 SOLVERS = ("direct", "bicgstab", "gmres", "amg")  # fluid_isph.ppe.SOLVERS
 LAPLACIANS = ("plain", "schwaiger")  # fluid_isph.solver.LAPLACIANS
 GRADIENTS = ("symmetric", "corrected", "mps")  # fluid_isph.solver.GRADIENTS
+SURFACE_GRADIENTS = ("same", "corrected")  # fluid_isph.solver.SURFACE_GRADIENTS
 KERNELS = ("cubic", "wendland")  # fluid_isph.kernels.KERNELS
 DRY_RULES = ("full", "hydrostatic")  # fluid_isph.solver.DRY_RULES
 PADDLES = ("goring", "rayleigh")  # fluid_isph.wavemaker.PADDLE_KINDS
@@ -42,7 +43,7 @@ ACCELERATIONS = ("constant", "aitken", "iqn-ils")  # cosim.coupling.ACCELERATION
 # [fluid] keys added after the first release: a scenario that leaves them at their FluidSection
 # defaults keeps its earlier sweep digest (cosim.sweep.scenario_digest)
 LATER_FLUID_KEYS = ("gradient", "shifting", "shifting_near_surface", "shifting_vfloor", "surface_offset", "kernel",
-                    "density_relax", "dry_rule", "shifting_correct")
+                    "density_relax", "dry_rule", "shifting_correct", "surface_gradient")
 
 
 class ScenarioError(ValueError):
@@ -105,6 +106,7 @@ class FluidSection(_Section):
     density_relax: float = Field(0.0, ge=0.0, le=0.5, allow_inf_nan=False)
     dry_rule: Literal[DRY_RULES] = "full"
     shifting_correct: bool = False
+    surface_gradient: Literal[SURFACE_GRADIENTS] = "same"
     surrogate: Optional[SurrogateSection] = None
 
 

@@ -62,6 +62,7 @@ class WaveTankConfig:
     density_relax: float = 0.0
     dry_rule: str = "full"
     shifting_correct: bool = False
+    surface_gradient: str = "same"
     # surrogate options
     amplitude: float = 1.8
     t_peak: float = 2.2

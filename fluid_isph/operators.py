@@ -409,6 +409,53 @@ def corrected_gradient(phi, x, y, vol, start, nbr, gx, gy, f, rows):
     return ox, oy
 
 
+@nb.njit(cache=True)
+def surface_gradient(phi, x, y, vol, start, nbr, gx, gy, rows, use, lam_min, ox, oy):
+    """Kernel-corrected gradient on the free-surface ``rows``, written into ``ox``/``oy`` in place.
+
+    Eq. 2 on a surface particle reads the pressure of a support cut by the surface: its
+    difference part sees about half the pressure gradient (B_i's normal entry is near 1/2) and
+    its 2 P_i S_i part pushes the particle off the water. Here the first-order consistent form
+    L_i sum_j V_j (phi_j - phi_i) grad_i W_ij replaces it, over the neighbours with ``use[j]``
+    (as in :func:`pressure_gradient`, dry wall particles stand for air and are left out, of the
+    sum and of B_i = -sum_j V_j grad W_ij (x) r_ij alike), where that support still spans both
+    directions: the least eigenvalue of B_i's symmetric part is at least ``lam_min`` (1 in a
+    full support, about 1/2 on a flat surface). Splash particles with a few neighbours keep what
+    ``ox``/``oy`` hold. Returns the number of rows corrected."""
+    done = 0
+    for ii in range(rows.size):  # a few hundred surface rows: not worth the threads
+        i = rows[ii]
+        b00 = 0.0
+        b01 = 0.0
+        b10 = 0.0
+        b11 = 0.0
+        sx = 0.0
+        sy = 0.0
+        for k in range(start[i], start[i + 1]):
+            j = nbr[k]
+            if not use[j]:
+                continue
+            v = vol[j]
+            dx = x[i] - x[j]
+            dy = y[i] - y[j]
+            b00 -= v * gx[k] * dx
+            b01 -= v * gx[k] * dy
+            b10 -= v * gy[k] * dx
+            b11 -= v * gy[k] * dy
+            d = v * (phi[j] - phi[i])
+            sx += d * gx[k]
+            sy += d * gy[k]
+        m = 0.5 * (b01 + b10)
+        lam = 0.5 * (b00 + b11) - np.sqrt(0.25 * (b00 - b11) ** 2 + m * m)
+        det = b00 * b11 - b01 * b10
+        if lam < lam_min or det <= 0.0:
+            continue
+        ox[i] = (b11 * sx - b01 * sy) / det
+        oy[i] = (-b10 * sx + b00 * sy) / det
+        done += 1
+    return done
+
+
 @nb.njit(cache=True, parallel=True)
 def laplacian_weights(x, y, vol, start, nbr, gx, gy, f, rows, schwaiger):
     """Per-pair weights a_ij with lap(phi)_i = sum_j a_ij (phi_i - phi_j).

@@ -7,6 +7,8 @@ One step, n -> n+1:
   4. free surface from the position divergence at r* (Eq. 13, threshold 1.5);
   5. PPE (Eq. 11, Laplacian Eq. 4 or Schwaiger's, source Eq. 12) solved for p^{n+1};
   6. corrector, Eqs. 9-10: v^{n+1} = v* - (grad P / rho) dt, r^{n+1} = r^n + (v^{n+1} + v^n) dt/2;
+     grad P by Eq. 2 (or ``gradient``), on the free surface with ``surface_gradient = "corrected"``
+     the kernel-corrected form (not in the paper);
   7. particle shifting (not in the paper), with ``shifting_correct`` the velocity moved with it.
 """
 import math
@@ -41,6 +43,9 @@ class SimulationError(RuntimeError):
 
 LAPLACIANS = ("plain", "schwaiger")
 GRADIENTS = ("symmetric", "corrected", "mps")
+SURFACE_GRADIENTS = ("same", "corrected")
+# least eigenvalue of B_i's symmetric part for the surface correction (flat surface: about 1/2)
+SURFACE_GRADIENT_LAM_MIN = 0.25
 SURFACE_BCS = ("offset", "dirichlet")
 DRY_RULES = ("full", "hydrostatic")
 SURFACE_ROW_SCALE = 1.0  # free-surface PPE rows are multiplied by this / delta^2 (Solver.step)
@@ -74,6 +79,7 @@ class SolverConfig:
     kernel: str = "cubic"
     laplacian: str = "schwaiger"
     gradient: str = "symmetric"
+    surface_gradient: str = "same"
     solver: str = "amg"
     tol: float = 1e-8
     maxiter: int = 500
@@ -134,6 +140,8 @@ class SolverConfig:
             bad("laplacian", self.laplacian, ", ".join(LAPLACIANS))
         if self.gradient not in GRADIENTS:
             bad("gradient", self.gradient, ", ".join(GRADIENTS))
+        if self.surface_gradient not in SURFACE_GRADIENTS:
+            bad("surface_gradient", self.surface_gradient, ", ".join(SURFACE_GRADIENTS))
         if self.solver not in ppe.SOLVERS:
             bad("solver", self.solver, ", ".join(ppe.SOLVERS))
         if self.surface_bc not in SURFACE_BCS:
@@ -208,6 +216,7 @@ class Solver:
         self.is_surface = np.zeros(particles.n, bool)
         self._support = None  # the last step's pairs inside the kernel support (wall force)
         self.guard_hits = 0
+        self.surface_corrected = 0
 
     # -- wall kinematics -------------------------------------------------------------
     def set_wall_motion(self, name, disp, vel):
@@ -317,9 +326,13 @@ class Solver:
             # "mps": the free surface and its first neighbours keep Eq. 2 (the minimum form alone let
             # the surface particles scatter within half a period of a standing wave, docs/validation.md)
             mps = ~near if cfg.gradient == "mps" else np.zeros(P.n, np.bool_)
-            gpx, gpy = ops.pressure_gradient(p, P.vol, rho, st, nb, gx, gy, fr, (P.kind == FLUID) | (sw > 0.0), mps)
+            use = (P.kind == FLUID) | (sw > 0.0)
+            gpx, gpy = ops.pressure_gradient(p, P.vol, rho, st, nb, gx, gy, fr, use, mps)
         else:
             gpx, gpy = ops.corrected_gradient(p / rho, P.x, P.y, P.vol, st, nb, gx, gy, f, fr)
+        if cfg.surface_gradient == "corrected" and cfg.gradient != "corrected":
+            self.surface_corrected += ops.surface_gradient(p / rho, P.x, P.y, P.vol, st, nb, gx, gy, srows, use,
+                                                           SURFACE_GRADIENT_LAM_MIN, gpx, gpy)
         P.vx[fr] -= gpx[fr] * dt
         P.vy[fr] -= gpy[fr] * dt
         P.x[fr] = x_n + 0.5 * (P.vx[fr] + vx_n) * dt

@@ -51,6 +51,7 @@ class WaveTankConfig:
     shifting_vfloor: float = 0.0
     shifting_correct: bool = False
     gradient: str = "symmetric"
+    surface_gradient: str = "same"
     surface_offset: float = 0.5
     gauges: tuple = (0.5, 1.0, 1.5, 2.0)
     runup_band: float = 2.0
@@ -77,7 +78,7 @@ class WaveTankConfig:
                             laplacian=self.laplacian, shifting=self.shifting, u_ref=u_ref,
                             surface_offset=self.surface_offset, shifting_near_surface=self.shifting_near_surface,
                             shifting_vfloor=self.shifting_vfloor, gradient=self.gradient,
-                            shifting_correct=self.shifting_correct)
+                            surface_gradient=self.surface_gradient, shifting_correct=self.shifting_correct)
 
     def validate(self):
         """Raise ValueError naming the parameter, its value and the allowed range (no compute);

@@ -200,7 +200,7 @@ def test_examples_are_valid(tmp_path):
 
 def test_later_fluid_keys_reach_the_solver_and_leave_earlier_sweep_digests_unchanged():
     """[fluid] gradient / shifting / shifting_near_surface / shifting_vfloor / surface_offset (added
-    in session 7), kernel / density_relax / dry_rule (session 8) and shifting_correct (session 14) reach the solver's configuration. A scenario that leaves them at their defaults
+    in session 7), kernel / density_relax / dry_rule (session 8) shifting_correct (session 14) and surface_gradient (session 16) reach the solver's configuration. A scenario that leaves them at their defaults
     keeps the sweep digest it had before they existed, so a resumed sweep does not rerun its
     completed cases: the value below was computed on commit 56a359c, before the keys."""
     from cosim.config import wave_tank_config
@@ -212,11 +212,12 @@ def test_later_fluid_keys_reach_the_solver_and_leave_earlier_sweep_digests_uncha
     explicit = parse_scenario({**base, "fluid": {**base["fluid"], "gradient": "symmetric", "shifting": 2.0,
                                                  "shifting_near_surface": False, "shifting_vfloor": 0.0,
                                                  "surface_offset": 0.5, "kernel": "cubic", "density_relax": 0.0,
-                                                 "dry_rule": "full", "shifting_correct": False}}, Path("."))
+                                                 "dry_rule": "full", "shifting_correct": False,
+                                                 "surface_gradient": "same"}}, Path("."))
     assert scenario_digest(explicit) == scenario_digest(sc)
     opts = {"gradient": "mps", "shifting": 1.0, "shifting_near_surface": True, "shifting_vfloor": 0.5,
             "surface_offset": 0.4, "kernel": "wendland", "density_relax": 0.05, "dry_rule": "hydrostatic",
-            "shifting_correct": True}
+            "shifting_correct": True, "surface_gradient": "corrected"}
     other = parse_scenario({**base, "fluid": {**base["fluid"], **opts}}, Path("."))
     assert scenario_digest(other) != scenario_digest(sc)
     solver_cfg = wave_tank_config(other).solver_config()
@@ -244,3 +245,16 @@ def test_a_cached_builtin_fmu_without_this_platforms_binary_is_rebuilt(tmp_path,
                                      f"({fmpy.platform}); it supports: none")
     again = _build_builtin("threshold_spring_mass")
     assert again == good and _binary_problem(again) is None
+
+
+def test_scenario_choices_mirror_the_fluid_packages_own():
+    """cosim.config keeps its own copies of the fluid's choice lists (the schema loads without
+    numba); each must be exactly the fluid's, or a scenario could pass the schema and fail later."""
+    import cosim.config as c
+    from fluid_isph import kernels, ppe, solver, theory, wavemaker
+
+    assert c.SOLVERS == ppe.SOLVERS and c.LAPLACIANS == solver.LAPLACIANS
+    assert c.GRADIENTS == solver.GRADIENTS and c.SURFACE_GRADIENTS == solver.SURFACE_GRADIENTS
+    assert c.DRY_RULES == solver.DRY_RULES
+    assert c.KERNELS == tuple(kernels.KERNELS) and c.PADDLES == tuple(wavemaker.PADDLE_KINDS)
+    assert c.MAX_WAVE_RATIO == theory.MAX_WAVE_RATIO

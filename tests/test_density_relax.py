@@ -65,3 +65,25 @@ def test_relaxation_expands_a_compressed_column_and_the_projection_alone_does_no
     assert e0_off == e0
     assert e1_off > 0.9 * e0  # divergence-free projection: the packing stays
     assert abs(rise_off) < 0.1 * rise
+
+
+def test_surface_gradient_option_changes_the_surface_rows_only():
+    """``surface_gradient="corrected"`` acts after the PPE on the free-surface rows: from the same
+    state, one step with and without it solves the same pressure and gives bit-identical
+    velocities everywhere except on rows flagged as free surface, as many as it reports."""
+    def one_step(surface_gradient):
+        P = build_tank(0.4, 0.2, 0.01, h_ratio=1.2)
+        f = P.fluid
+        P.vy[f] = 0.05 * np.sin(2.0 * np.pi * P.x[f] / 0.4)  # a moving surface, so the rows differ
+        P.p[f] = 1000.0 * 9.81 * np.maximum(0.2 - P.y[f], 0.0)
+        s = Solver(P, SolverConfig(dr=0.01, dt=5e-4, shifting=0.0, surface_gradient=surface_gradient))
+        s.step()
+        return P, s
+
+    a, sa = one_step("same")
+    b, sb = one_step("corrected")
+    assert np.array_equal(a.p, b.p)
+    assert np.array_equal(sa.is_surface, sb.is_surface)
+    changed = np.flatnonzero((a.vx != b.vx) | (a.vy != b.vy))
+    assert changed.size > 0 and sb.surface_corrected == changed.size and sa.surface_corrected == 0
+    assert np.all(sb.is_surface[changed])

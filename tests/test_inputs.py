@@ -82,6 +82,8 @@ def test_shifting_speed_floor_out_of_range_is_refused():
         SolverConfig(dr=0.01, shifting_vfloor=-0.5).validate()
     with pytest.raises(ValueError, match=r"^gradient = 'mp' is not allowed; allowed: symmetric, corrected, mps$"):
         SolverConfig(dr=0.01, gradient="mp").validate()
+    with pytest.raises(ValueError, match=r"^surface_gradient = 'eq2' is not allowed; allowed: same, corrected$"):
+        SolverConfig(dr=0.01, surface_gradient="eq2").validate()
 
 
 def test_surface_offset_out_of_range_is_refused():

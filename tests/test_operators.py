@@ -264,3 +264,69 @@ def test_wall_guard_returns_particles_that_crossed_a_face():
     nl = NeighbourList(P.x, P.y, 2.2 * H)
     assert ops.wall_guard(P.x, P.y, P.vx, P.vy, P.kind, P.nx, P.ny, P.face, nl.start, nl.nbr, fr, 1.5 * DR) == 0
     assert P.y[i] == -2.0 * DR
+
+
+def test_surface_gradient_is_exact_for_hydrostatic_pressure_on_a_cut_support():
+    """On the top rows of a block (a support cut by the free surface) Eq. 2 misreads the
+    hydrostatic gradient badly, while ``surface_gradient`` gives it exactly: the surface
+    particle then feels -g + g = 0 at rest, with no help from the pressure below it."""
+    x, y, vol, _ = block()
+    nl, (w, gx, gy, f) = pairs(x, y)
+    rho, g = 1000.0, 9.81
+    top = y.max() + 0.5 * DR
+    p = rho * g * (top - y)
+    rows = np.flatnonzero(y > y.max() - 1.5 * DR)[2:-2]  # the top two rows, away from the side edges
+    use = np.ones(x.size, bool)
+    ex, ey = ops.pressure_gradient(p, vol, rho, nl.start, nl.nbr, gx, gy, rows, use, np.zeros(x.size, bool))
+    assert np.abs(ey[rows] + g).max() > 0.1 * g  # Eq. 2 is wrong by more than 10 % of g here
+    ox, oy = ex.copy(), ey.copy()
+    n = ops.surface_gradient(p / rho, x, y, vol, nl.start, nl.nbr, gx, gy, rows, use, 0.25, ox, oy)
+    assert n == rows.size
+    assert np.abs(oy[rows] + g).max() < 1e-9 * g
+    assert np.abs(ox[rows]).max() < 1e-9 * g
+    others = np.setdiff1d(np.arange(x.size), rows)
+    assert np.array_equal(ox[others], ex[others]) and np.array_equal(oy[others], ey[others])
+
+
+def test_surface_gradient_leaves_a_splash_particle_to_the_fallback():
+    """A particle above the block with a single neighbour in reach has a rank-1 moment matrix:
+    it keeps the values passed in, bit for bit, and is not counted; the flat surface below it is."""
+    x, y, vol, _ = block(12, 6)
+    x = np.append(x, x[-6])
+    y = np.append(y, y.max() + 1.9 * DR)
+    vol = np.append(vol, DR * DR)
+    nl, (w, gx, gy, f) = pairs(x, y)
+    lone = x.size - 1
+    assert nl.start[lone + 1] - nl.start[lone] <= 3
+    p = 1000.0 * 9.81 * (y.max() - y)
+    ox = np.full(x.size, 7.0)
+    oy = np.full(x.size, -3.0)
+    surface_row = np.flatnonzero(np.isclose(y, (6 - 0.5) * DR))[5]
+    n = ops.surface_gradient(p / 1000.0, x, y, vol, nl.start, nl.nbr, gx, gy, np.array([lone, surface_row]),
+                             np.ones(x.size, bool), 0.25, ox, oy)
+    assert n == 1
+    assert ox[lone] == 7.0 and oy[lone] == -3.0
+    assert oy[surface_row] != -3.0
+
+
+def test_surface_gradient_leaves_out_the_particles_not_in_use():
+    """Dry wall particles stand for air: a layer of them above the surface, at p = 0 and not in
+    ``use``, changes neither the sum nor the moment matrix, so the hydrostatic gradient stays exact
+    (with them counted, the same rows would read the air's p = 0 as water)."""
+    x, y, vol, _ = block()
+    top = y.max() + 0.5 * DR
+    rows = np.flatnonzero(y > y.max() - 1.5 * DR)[2:-2]
+    n_fluid = x.size
+    ax, ay = (np.arange(30) + 0.5) * DR, np.full(30, top + 0.5 * DR)
+    x, y = np.concatenate([x, ax, ax]), np.concatenate([y, ay, ay + DR])
+    vol = np.full(x.size, DR * DR)
+    nl, (w, gx, gy, f) = pairs(x, y)
+    g = 9.81
+    phi = np.where(np.arange(x.size) < n_fluid, g * (top - y), 0.0)
+    use = np.arange(x.size) < n_fluid
+    ox, oy = np.zeros(x.size), np.zeros(x.size)
+    assert ops.surface_gradient(phi, x, y, vol, nl.start, nl.nbr, gx, gy, rows, use, 0.25, ox, oy) == rows.size
+    assert np.abs(oy[rows] + g).max() < 1e-9 * g
+    counted = np.zeros(x.size), np.zeros(x.size)
+    ops.surface_gradient(phi, x, y, vol, nl.start, nl.nbr, gx, gy, rows, np.ones(x.size, bool), 0.25, *counted)
+    assert np.abs(counted[1][rows] + g).max() > 0.1 * g

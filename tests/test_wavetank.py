@@ -63,3 +63,43 @@ def test_bad_wave_tank_input():
         WaveTankConfig(wall="soft").validate()
     with pytest.raises(ValueError, match=r"^gauge x = 3.0 is not allowed; allowed range \(0, 2.5\)$"):
         WaveTankConfig(gauges=(3.0,)).validate()
+
+
+def _resting_tank(surface_gradient, t_end=0.8):
+    """The fixed-wall tank (dr 0.02, 0.8 m, h = 1.22 dr, the session-14 options) held still from
+    its hydrostatic start; returns the largest mean kinetic energy per unit mass and the lowest
+    top of the two particle columns at the seawall (minus the still water, in dr)."""
+    cfg = WaveTankConfig(dr=0.02, dt=1e-3, adaptive=True, H_over_h=0.01, length=0.8, gauges=(0.4,), t_end=t_end,
+                         h_ratio=1.22, shifting_near_surface=True, density_relax=0.05, dry_rule="hydrostatic",
+                         shifting_correct=True, surface_gradient=surface_gradient)
+    tank = WaveTank(cfg)
+    s, P, dr = tank.solver, tank.P, cfg.dr
+    fluid = s.fluid_rows
+    face = tank.seawall_x0
+    ke, low = 0.0, 0.0
+    while s.t < t_end - 1e-12:
+        s.set_wall_motion("paddle", (0.0, 0.0), (0.0, 0.0))
+        s.set_wall_motion("seawall", (0.0, 0.0), (0.0, 0.0))
+        s.step()
+        ke = max(ke, 0.5 * float(np.mean(P.vx[fluid] ** 2 + P.vy[fluid] ** 2)))
+        x, y = P.x[fluid], P.y[fluid]
+        for k in (1, 2):
+            col = (x > face - k * dr) & (x <= face - (k - 1) * dr)
+            low = min(low, (y[col].max() + 0.5 * dr - tank.depth) / dr)
+    return ke, low
+
+
+@pytest.mark.filterwarnings("ignore::fluid_isph.wavemaker.TankTooShortWarning")  # no wave is made
+def test_water_at_rest_stays_at_rest_with_the_corrected_surface_gradient():
+    """Hydrostatic water is a steady solution. With Eq. 2 on the free surface the resting tank
+    does not stay still: the seawall's corner column sinks (seen from session 8 on) and the
+    kinetic energy grows, past 5e-6 g h within 0.8 s here. With ``surface_gradient = "corrected"``
+    (dry wall particles left out) the energy stays below half that and the corner within 0.05 dr
+    (at dr = 0.02 it wanders within 0.02 dr)."""
+    gh = 9.81 * 0.2
+    ke, low = _resting_tank("corrected")
+    assert ke < 2.5e-6 * gh
+    assert low > -0.05
+    ke_eq2, low_eq2 = _resting_tank("same")
+    assert ke_eq2 > 5e-6 * gh
+    assert low_eq2 < -0.1

@@ -36,7 +36,7 @@ from tqdm import tqdm
 
 from ..kernels import KERNELS
 from ..ppe import SOLVERS
-from ..solver import DRY_RULES, GRADIENTS, LAPLACIANS, SimulationError
+from ..solver import DRY_RULES, GRADIENTS, LAPLACIANS, SURFACE_GRADIENTS, SimulationError
 from ..tank import check_layers, check_positive
 from ..theory import check_wave_ratio, su_mirie_runup
 from ..wavemaker import DEFAULT_START_FRACTION, PADDLE_KINDS, TankTooShortWarning
@@ -85,6 +85,10 @@ def parser():
     ap.add_argument("--gradient", default="symmetric",
                     help=f"pressure gradient: {', '.join(GRADIENTS)} (default symmetric, Eq. 2; mps: the "
                     "neighbourhood-minimum form below the surface layer, docs/validation.md, session 6)")
+    ap.add_argument("--surface-gradient", default="same",
+                    help=f"pressure gradient on the free-surface particles: {', '.join(SURFACE_GRADIENTS)} (default "
+                    "same: as --gradient; corrected: the kernel-corrected form where the cut support spans both "
+                    "directions, docs/validation.md, session 16)")
     ap.add_argument("--shifting", type=float, default=2.0,
                     help="particle shifting coefficient A of D = A h |v| dt, in [0, 10]; 0 = off (default 2)")
     ap.add_argument("--shifting-near-surface", action="store_true",
@@ -144,6 +148,9 @@ def make_config(args):
         raise ValueError(f"--laplacian = {args.laplacian!r} is not allowed; allowed: {', '.join(LAPLACIANS)}")
     if args.gradient not in GRADIENTS:
         raise ValueError(f"--gradient = {args.gradient!r} is not allowed; allowed: {', '.join(GRADIENTS)}")
+    if args.surface_gradient not in SURFACE_GRADIENTS:
+        raise ValueError(f"--surface-gradient = {args.surface_gradient!r} is not allowed; allowed: "
+                         f"{', '.join(SURFACE_GRADIENTS)}")
     if not (0.0 <= args.shifting <= 10.0):
         raise ValueError(f"--shifting = {args.shifting!r} is not allowed; allowed range [0, 10] (0 = off)")
     if not (0.0 <= args.shifting_vfloor <= 10.0):
@@ -172,7 +179,7 @@ def make_config(args):
         length=args.length, depth=args.depth, H_over_h=args.H_over_h, dr=args.dr, dt=5e-4 if auto else args.dt,
         t_end=args.t_end, wall="fixed", wall_travel=0.0, paddle=args.paddle, start_fraction=args.start_fraction,
         h_ratio=args.h_ratio, solver=args.solver, tol=args.tol, laplacian=args.laplacian, gauges=gauges,
-        gradient=args.gradient, shifting=args.shifting, shifting_near_surface=args.shifting_near_surface,
+        gradient=args.gradient, surface_gradient=args.surface_gradient, shifting=args.shifting, shifting_near_surface=args.shifting_near_surface,
         shifting_correct=args.shifting_correct,
         shifting_vfloor=args.shifting_vfloor, kernel=args.kernel, density_relax=args.density_relax,
         dry_rule=args.dry_rule,
