@@ -66,10 +66,11 @@ def test_bad_wave_tank_input():
 
 
 def _resting_tank(surface_gradient, t_end=0.8):
-    """The fixed-wall tank (dr 0.02, 0.8 m, h = 1.22 dr, the session-14 options) held still from
+    """The fixed-wall tank (dr 0.02, 0.8 m, h = 1.22 dr, the session-14 options, the adaptive step
+    capped at 4e-3 s, under the 4.3e-3 s CFL limit, so at rest 4e-3 s) held still from
     its hydrostatic start; returns the largest mean kinetic energy per unit mass and the lowest
     top of the two particle columns at the seawall (minus the still water, in dr)."""
-    cfg = WaveTankConfig(dr=0.02, dt=1e-3, adaptive=True, H_over_h=0.01, length=0.8, gauges=(0.4,), t_end=t_end,
+    cfg = WaveTankConfig(dr=0.02, dt=4e-3, adaptive=True, H_over_h=0.01, length=0.8, gauges=(0.4,), t_end=t_end,
                          h_ratio=1.22, shifting_near_surface=True, density_relax=0.05, dry_rule="hydrostatic",
                          shifting_correct=True, surface_gradient=surface_gradient)
     tank = WaveTank(cfg)
@@ -95,7 +96,7 @@ def test_water_at_rest_stays_at_rest_with_the_corrected_surface_gradient():
     does not stay still: the seawall's corner column sinks (seen from session 8 on) and the
     kinetic energy grows, past 5e-6 g h within 0.8 s here. With ``surface_gradient = "corrected"``
     (dry wall particles left out) the energy stays below half that and the corner within 0.05 dr
-    (at dr = 0.02 it wanders within 0.02 dr)."""
+    (here it wanders within 0.02 dr and the energy stays under 1e-6 g h; Eq. 2 reaches 1.3e-5 g h and -0.23 dr)."""
     gh = 9.81 * 0.2
     ke, low = _resting_tank("corrected")
     assert ke < 2.5e-6 * gh
