@@ -380,25 +380,46 @@ def _moments(i, x, y, vol, start, nbr, gx, gy, f):
     return b00, b01, b10, b11, s0, s1, mxx, myy
 
 
+@nb.njit(cache=True, inline="always")
+def _difference_sums(i, phi, x, y, vol, start, nbr, gx, gy, use):
+    """B_i = -sum_j V_j grad W_ij (x) r_ij (as in :func:`_moments`) and the difference sum
+    sum_j V_j (phi_j - phi_i) grad_i W_ij, both over the neighbours with ``use[j]``."""
+    b00 = 0.0
+    b01 = 0.0
+    b10 = 0.0
+    b11 = 0.0
+    sx = 0.0
+    sy = 0.0
+    for k in range(start[i], start[i + 1]):
+        j = nbr[k]
+        if not use[j]:
+            continue
+        v = vol[j]
+        dx = x[i] - x[j]
+        dy = y[i] - y[j]
+        b00 -= v * gx[k] * dx
+        b01 -= v * gx[k] * dy
+        b10 -= v * gy[k] * dx
+        b11 -= v * gy[k] * dy
+        d = v * (phi[j] - phi[i])
+        sx += d * gx[k]
+        sy += d * gy[k]
+    return b00, b01, b10, b11, sx, sy
+
+
 @nb.njit(cache=True, parallel=True)
-def corrected_gradient(phi, x, y, vol, start, nbr, gx, gy, f, rows):
+def corrected_gradient(phi, x, y, vol, start, nbr, gx, gy, rows):
     """First-order consistent gradient L_i sum_j V_j (phi_j - phi_i) grad_i W_ij.
 
-    L_i is the kernel-gradient correction matrix (:func:`_moments`); exact for linear fields
-    wherever L_i exists (the ``corrected`` pressure-gradient option).
+    L_i = B_i^-1 is the kernel-gradient correction matrix (:func:`_moments`); exact for linear
+    fields wherever L_i exists (the ``corrected`` pressure-gradient option).
     """
     ox = np.zeros(phi.size)
     oy = np.zeros(phi.size)
+    every = np.ones(phi.size, np.bool_)
     for ii in nb.prange(rows.size):
         i = rows[ii]
-        b00, b01, b10, b11, _, _, _, _ = _moments(i, x, y, vol, start, nbr, gx, gy, f)
-        sx = 0.0
-        sy = 0.0
-        for k in range(start[i], start[i + 1]):
-            j = nbr[k]
-            d = vol[j] * (phi[j] - phi[i])
-            sx += d * gx[k]
-            sy += d * gy[k]
+        b00, b01, b10, b11, sx, sy = _difference_sums(i, phi, x, y, vol, start, nbr, gx, gy, every)
         det = b00 * b11 - b01 * b10
         if abs(det) > 1e-12:
             ox[i] = (b11 * sx - b01 * sy) / det
@@ -415,36 +436,17 @@ def surface_gradient(phi, x, y, vol, start, nbr, gx, gy, rows, use, lam_min, ox,
 
     Eq. 2 on a surface particle reads the pressure of a support cut by the surface: its
     difference part sees about half the pressure gradient (B_i's normal entry is near 1/2) and
-    its 2 P_i S_i part pushes the particle off the water. Here the first-order consistent form
-    L_i sum_j V_j (phi_j - phi_i) grad_i W_ij replaces it, over the neighbours with ``use[j]``
-    (as in :func:`pressure_gradient`, dry wall particles stand for air and are left out, of the
-    sum and of B_i = -sum_j V_j grad W_ij (x) r_ij alike), where that support still spans both
-    directions: the least eigenvalue of B_i's symmetric part is at least ``lam_min`` (1 in a
-    full support, about 1/2 on a flat surface). Splash particles with a few neighbours keep what
-    ``ox``/``oy`` hold. Returns the number of rows corrected."""
+    its 2 P_i S_i part pushes the particle off the water. Here the form of
+    :func:`corrected_gradient` replaces it, over the neighbours with ``use[j]`` (as in
+    :func:`pressure_gradient`, dry wall particles stand for air and are left out, of the sum and
+    of B_i alike), where that support still spans both directions: the least eigenvalue of B_i's
+    symmetric part is at least ``lam_min`` (1 in a full support, about 1/2 on a flat surface).
+    Splash particles with a few neighbours keep what ``ox``/``oy`` hold. Returns the number of
+    rows corrected."""
     done = 0
     for ii in range(rows.size):  # a few hundred surface rows: not worth the threads
         i = rows[ii]
-        b00 = 0.0
-        b01 = 0.0
-        b10 = 0.0
-        b11 = 0.0
-        sx = 0.0
-        sy = 0.0
-        for k in range(start[i], start[i + 1]):
-            j = nbr[k]
-            if not use[j]:
-                continue
-            v = vol[j]
-            dx = x[i] - x[j]
-            dy = y[i] - y[j]
-            b00 -= v * gx[k] * dx
-            b01 -= v * gx[k] * dy
-            b10 -= v * gy[k] * dx
-            b11 -= v * gy[k] * dy
-            d = v * (phi[j] - phi[i])
-            sx += d * gx[k]
-            sy += d * gy[k]
+        b00, b01, b10, b11, sx, sy = _difference_sums(i, phi, x, y, vol, start, nbr, gx, gy, use)
         m = 0.5 * (b01 + b10)
         lam = 0.5 * (b00 + b11) - np.sqrt(0.25 * (b00 - b11) ** 2 + m * m)
         det = b00 * b11 - b01 * b10

@@ -329,7 +329,7 @@ class Solver:
             use = (P.kind == FLUID) | (sw > 0.0)
             gpx, gpy = ops.pressure_gradient(p, P.vol, rho, st, nb, gx, gy, fr, use, mps)
         else:
-            gpx, gpy = ops.corrected_gradient(p / rho, P.x, P.y, P.vol, st, nb, gx, gy, f, fr)
+            gpx, gpy = ops.corrected_gradient(p / rho, P.x, P.y, P.vol, st, nb, gx, gy, fr)
         if cfg.surface_gradient == "corrected" and cfg.gradient != "corrected":
             self.surface_corrected += ops.surface_gradient(p / rho, P.x, P.y, P.vol, st, nb, gx, gy, srows, use,
                                                            SURFACE_GRADIENT_LAM_MIN, gpx, gpy)

@@ -41,7 +41,7 @@ def test_corrected_gradient_exact_for_linear_field_everywhere():
     nl, (w, gx, gy, f) = pairs(x, y)
     phi = 3.0 * x - 2.0 * y + 1.0
     rows = np.arange(x.size)
-    ox, oy = ops.corrected_gradient(phi, x, y, vol, nl.start, nl.nbr, gx, gy, f, rows)
+    ox, oy = ops.corrected_gradient(phi, x, y, vol, nl.start, nl.nbr, gx, gy, rows)
     assert np.abs(ox - 3.0).max() < 1e-9
     assert np.abs(oy + 2.0).max() < 1e-9
 
