@@ -1,4 +1,5 @@
 """The compiled AMG-preconditioned BiCGSTAB against a direct solve, on real PPE-like matrices."""
+import numba
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -83,10 +84,10 @@ def test_repeated_solves_are_bit_identical():
     assert np.array_equal(x1, x2)
 
 
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two threads to compare")
 def test_solution_does_not_depend_on_the_thread_count():
     """Hybrid Gauss-Seidel with a fixed block count and chunked dot products: the same bits on
     one thread as on all of them."""
-    import numba
 
     m = _poisson(70, 40, 0.2)  # 2800 rows: the finest level is split into blocks
     b = np.cos(np.arange(m.shape[0]) * 0.1)
@@ -95,9 +96,10 @@ def test_solution_does_not_depend_on_the_thread_count():
     try:
         numba.set_num_threads(1)
         x1, its1, _ = amg.bicgstab_amg(m, b, np.zeros_like(b), hier)
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+        x2, its2, _ = amg.bicgstab_amg(m, b, np.zeros_like(b), hier)
     finally:
         numba.set_num_threads(n0)
-    x2, its2, _ = amg.bicgstab_amg(m, b, np.zeros_like(b), hier)
     assert its1 == its2 and np.array_equal(x1, x2)
 
 

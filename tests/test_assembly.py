@@ -121,7 +121,9 @@ def test_assembly_does_not_depend_on_the_thread_count(monkeypatch):
     try:
         numba.set_num_threads(1)
         one = real(*got[0])
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+        every = real(*got[0])
     finally:
         numba.set_num_threads(n0)
-    for a, b in zip(one, real(*got[0])):
+    for a, b in zip(one, every):
         assert np.array_equal(a, b)
