@@ -375,7 +375,6 @@ def fmu_cache_dir() -> Path:
 
 def _build_builtin(name: str) -> Path:
     """Build (once, cached) the built-in FMU ``name``; return its path."""
-    import shutil
     import tempfile
 
     from structure_fmu.build import C_NAME, build_all
@@ -392,11 +391,13 @@ def _build_builtin(name: str) -> Path:
         problem = _binary_problem(built[name])
         if problem:
             raise RuntimeError(problem)
-        for key, path in built.items():  # atomic: a concurrent reader never sees half a file
+        for key, path in built.items():
             target = cache / f"{key}.fmu"
             if not target.is_file() or _binary_problem(target) is not None:
-                shutil.move(str(path), str(target) + ".part")
-                os.replace(str(target) + ".part", target)
+                # a rename from this build's own folder, inside the cache (one file system): a
+                # concurrent reader never sees half a file, and a concurrent build of the same
+                # FMU replaces it with its own whole copy (a shared ".part" name raced)
+                os.replace(path, target)
     return dest
 
 
