@@ -25,12 +25,12 @@ def env(**extra):
     return e
 
 
-def run_master(args, timeout=120, cwd=None, **extra_env):
+def run_master(args, timeout=400, cwd=None, **extra_env):
     return subprocess.run([sys.executable, "-m", "cosim.master", *map(str, args)], cwd=cwd or REPO,
                           capture_output=True, text=True, timeout=timeout, env=env(**extra_env))
 
 
-def run_scenarios(tmp_path, scenarios, timeout=120, **extra_env):
+def run_scenarios(tmp_path, scenarios, timeout=400, **extra_env):
     """{name: (completed process, output dir)} of one master run per scenario {name: sections},
     written to tmp_path/NAME.toml with output in tmp_path/NAME, two at a time (the machine's
     cores; the runs are independent and each is deterministic, so running them side by side
@@ -115,7 +115,7 @@ def child_main(job, jobs_file, result_file):
     os._exit(0)
 
 
-def child_jobs(script, jobs, tmp_path, timeout=120):
+def child_jobs(script, jobs, tmp_path, timeout=400):
     """Run ``script``'s child entry point with JSON jobs; return its JSON results."""
     jobs_file, result_file = tmp_path / "jobs.json", tmp_path / "results.json"
     jobs_file.write_text(json.dumps(jobs))

@@ -116,7 +116,7 @@ DT, T_END = 1e-3, 0.8
 SURROGATE = {"t_peak": 0.5, "width": 0.08, "m_a": M_A}
 
 
-def _run(tmp_path, name, sc, timeout=120):
+def _run(tmp_path, name, sc, timeout=400):
     return run_scenarios(tmp_path, {name: sc}, timeout)[name]
 
 

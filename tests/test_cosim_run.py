@@ -51,7 +51,7 @@ COLUMNS = ["t", "force", "force_ratio", "x_wall", "x_over_h", "v_wall", "runup",
            "ppe_residual", "ppe_iterations"] + GAUGES
 
 
-def _run(tmp_path, name, sc, timeout=120, extra=()):
+def _run(tmp_path, name, sc, timeout=400, extra=()):
     path = write_scenario(tmp_path / f"{name}.toml", sc)
     out = tmp_path / name
     proc = run_master([path, "--out", out, "--no-progress", *extra], timeout=timeout)

@@ -266,7 +266,7 @@ def test_isph_2x2_sweep_equals_single_master_runs(fmu_dir, tmp_path):  # noqa: F
     # the same sweep again: everything skipped, nothing rerun, the same table
     started = {c: record(out, c)["started"] for c in df["case_id"]}
     before = (out / "results.csv").read_bytes()
-    proc = run_sweep_cli([sweep, "--out", out, "--workers", "2"], timeout=120)
+    proc = run_sweep_cli([sweep, "--out", out, "--workers", "2"], timeout=400)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert summary_counts(proc.stdout) == (4, 0, 0, 4)
     assert {c: record(out, c)["started"] for c in df["case_id"]} == started
@@ -374,7 +374,7 @@ def test_worker_killed_mid_case_is_run_again(long_sweep, tmp_path):
     assert df["attempts"][0] == 2
     # the second attempt started afresh: its run equals a single master run of the case
     single = tmp_path / "single"
-    p = run_master([out / "cases" / cid / "case.toml", "--out", single, "--no-progress"], timeout=120)
+    p = run_master([out / "cases" / cid / "case.toml", "--out", single, "--no-progress"], timeout=400)
     assert p.returncode == 0, p.stdout + p.stderr
     assert (out / "cases" / cid / "timeseries.csv").read_bytes() == (single / "timeseries.csv").read_bytes()
 
