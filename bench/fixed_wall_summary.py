@@ -46,8 +46,8 @@ def uniform(ts):
 def summary(eps, run_dir, smooth_s=0.02, prominence=0.05):
     raw = load(Path(run_dir) / "timeseries.csv")
     ts, dt = uniform(raw)
-    res = {"ts": ts, "dt": dt}
-    R, t0 = runup_stats({"ts": raw})
+    res = {"ts": ts, "dt": dt, "raw": raw}  # the validation script's result layout
+    R, t0 = runup_stats(res)
     fp = force_peaks(res, smooth_s, prominence)
     H = eps * DEPTH
     before = raw["t"] <= t0
