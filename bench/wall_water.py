@@ -12,21 +12,17 @@ read the same places. Printed: the snapshot where the *mound* (the median of the
 the water beside it, a fraction of dr that does not converge with dr.
 """
 import argparse
-import csv
 import re
+import sys
 from pathlib import Path
 
 import meshio
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from fixed_wall_summary import load  # noqa: E402 - beside this script
+
 EDGES_MM = (0, 8, 16, 24, 32, 48, 64, 96)
-
-
-def read_series(path):
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    data = np.array([[float(v) for v in r] for r in rows[1:]])
-    return {name: data[:, i] for i, name in enumerate(rows[0])}
 
 
 def main(argv=None):
@@ -63,7 +59,7 @@ def main(argv=None):
             best = (mound, t, tops)
     if best is None:
         raise SystemExit(f"error: no snapshot at t >= {args.t_from} s")
-    ts = read_series(d / "timeseries.csv")
+    ts = load(d / "timeseries.csv")
     i = int(np.argmax(ts["runup_over_h"]))
     bands = ", ".join(f"{lo}-{hi}" for lo, hi in zip(EDGES_MM[:-1], EDGES_MM[1:]))
     print(f"{d}: dr = {dr:.6g} m")

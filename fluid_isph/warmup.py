@@ -19,22 +19,11 @@ PARTS = ("amg", "sph")
 
 def _poisson(nx, ny):
     """5-point Laplacian, non-symmetric by an upwind term (the PPE's matrix is not symmetric)."""
-    import numpy as np
     import scipy.sparse as sp
 
-    n = nx * ny
-    k = np.arange(n).reshape(ny, nx)
-    rows = [k.ravel()]
-    cols = [k.ravel()]
-    vals = [np.full(n, 4.3)]
-    for sl_a, sl_b, c in (((slice(None), slice(1, None)), (slice(None), slice(None, -1)), -1.3),
-                          ((slice(None), slice(None, -1)), (slice(None), slice(1, None)), -1.0),
-                          ((slice(1, None), slice(None)), (slice(None, -1), slice(None)), -1.0),
-                          ((slice(None, -1), slice(None)), (slice(1, None), slice(None)), -1.0)):
-        rows.append(k[sl_a].ravel())
-        cols.append(k[sl_b].ravel())
-        vals.append(np.full(k[sl_a].size, c))
-    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
+    tx = sp.diags([-1.3, 2.3, -1.0], [-1, 0, 1], shape=(nx, nx))
+    ty = sp.diags([-1.0, 2.0, -1.0], [-1, 0, 1], shape=(ny, ny))
+    return sp.kronsum(tx, ty, format="csr")
 
 
 def warm_amg():

@@ -25,7 +25,7 @@ for opts in ({}, {"shifting_near_surface": True, "density_relax": 0.05, "dry_rul
                   "shifting_correct": True, "surface_gradient": "corrected"}):
     tank = WaveTank(WaveTankConfig(dr=0.05, dt=2e-3, H_over_h=0.4, **opts))
     for _ in range(3):
-        r = tank.step()
+        tank.step()
 print(json.dumps(sorted(set(compiled))))
 """
 
