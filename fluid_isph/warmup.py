@@ -2,8 +2,8 @@
 
     python -m fluid_isph.warmup
 
-Every kernel is ``@njit(cache=True)``: the first process that calls one compiles it (about 100 s
-for the whole solver on a 2-core 2 GHz machine) and writes the machine code beside the source;
+Every kernel is ``@njit(cache=True)``: the first process that calls one compiles it (about 2 minutes
+for the whole solver on a 2-core 2 GHz machine, docs/benchmarks.md) and writes the machine code beside the source;
 later processes load it in a fraction of a second. Processes that start together before the cache
 exists (a sweep's workers, a parallel test run) each compile everything themselves. This command
 compiles once, in two processes side by side: the AMG-preconditioned BiCGSTAB in one, the SPH
