@@ -48,19 +48,19 @@ class Hierarchy:
                 ptr_off[k + 1] = ptr_off[k] + m.shape[0] + 1
                 nnz_off[k + 1] = nnz_off[k] + m.nnz
             if mats:
-                ptr = np.concatenate([np.asarray(m.indptr, np.int32) for m in mats])
-                ind = np.concatenate([np.asarray(m.indices, np.int32) for m in mats])
+                ptr = np.concatenate([np.asarray(m.indptr, np.uint32) for m in mats])
+                ind = np.concatenate([np.asarray(m.indices, np.uint32) for m in mats])
                 dat = np.concatenate([np.asarray(m.data, np.float64) for m in mats])
             else:
-                ptr = np.zeros(0, np.int32)
-                ind = np.zeros(0, np.int32)
+                ptr = np.zeros(0, np.uint32)
+                ind = np.zeros(0, np.uint32)
                 dat = np.zeros(0, np.float64)
             return ptr, ind, dat, ptr_off, nnz_off
 
         csr = [_in_row_layout(l.A.tocsr()) for l in lv[1:-1]] if self.n_levels > 2 else []
         self.A = cat([m for m, _ in csr])  # levels 1..L-2 (the coarsest is dense)
         # first upper-triangle slot of each row, level-local, at the offsets of the A pointers
-        self.split = (np.concatenate([sp_ for _, sp_ in csr]) if csr else np.zeros(0, np.int32),)
+        self.split = (np.concatenate([sp_ for _, sp_ in csr]) if csr else np.zeros(0, np.uint32),)
         self.P = cat([l.P.tocsr() for l in lv[:-1]])
         self.R = cat([l.R.tocsr() for l in lv[:-1]])
         coarse = lv[-1].A.toarray()
@@ -78,7 +78,7 @@ class Hierarchy:
 
 def _in_row_layout(m):
     """(m with its rows in :func:`_row_layout`'s order, the rows' split array)."""
-    ind, dat, split = _row_layout(np.asarray(m.indptr, np.int32), np.asarray(m.indices, np.int32),
+    ind, dat, split = _row_layout(np.asarray(m.indptr, np.uint32), np.asarray(m.indices, np.uint32),
                                   np.asarray(m.data, np.float64))
     return sp.csr_matrix((dat, ind, m.indptr), shape=m.shape), split
 
@@ -127,7 +127,7 @@ def _row_layout(ptr, ind, dat):
     arrays if they already are so, else copies. A row without a diagonal keeps no diagonal
     slot (the sweeps skip it; :func:`_cross_rows` flags it)."""
     n = ptr.size - 1
-    split = np.empty(n + 1, np.int32)
+    split = np.empty(n + 1, np.uint32)
     split[n] = ptr[n]
     bad = np.zeros(n, np.bool_)
     for i in nb.prange(n):  # the check runs every solve: in parallel, no early exit
@@ -457,12 +457,20 @@ def _bicgstab(p0, i0, d0, s0, b, x0, tol, maxiter, n_levels, voff, aptr, aind, a
     return x, its, res
 
 
+def _unsigned(a):
+    """Index array as uint32, a view where it is int32 already (scipy's index type). Unsigned
+    indices spare numba's negative-index wraparound on every gathered x[ind[q]]: the products
+    and sweeps ran twice as fast (docs/benchmarks.md, session 18)."""
+    a = np.asarray(a)
+    return a.view(np.uint32) if a.dtype == np.int32 else a.astype(np.uint32)
+
+
 def bicgstab_amg(m, b, x0, hier: Hierarchy, tol=1e-8, maxiter=500):
     """Solve m x = b from x0 by BiCGSTAB preconditioned with a V-cycle of ``hier``
     (whose finest operator is replaced by m). Returns (x, iterations, relative residual)."""
     if m.shape[0] != hier.n[0]:
         raise ValueError(f"matrix size {m.shape[0]} does not match the hierarchy's {hier.n[0]}")
-    ptr = np.asarray(m.indptr, np.int32)  # scipy's index type: no copy, half the memory traffic of int64
-    ind, dat, split = _row_layout(ptr, np.asarray(m.indices, np.int32), np.asarray(m.data, np.float64))
+    ptr = _unsigned(m.indptr)
+    ind, dat, split = _row_layout(ptr, _unsigned(m.indices), np.asarray(m.data, np.float64))
     return _bicgstab(ptr, ind, dat, split, np.asarray(b, np.float64), np.asarray(x0, np.float64), float(tol), int(maxiter),
                      *hier.arrays())
