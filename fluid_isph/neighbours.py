@@ -54,7 +54,7 @@ def _search(x, y, radius, cell, cstart, order, nx, ny):
             c += cstart[oy * nx + x1] - cstart[oy * nx + x0]
         room[i + 1] = c
     room = np.cumsum(room)
-    tmp = np.empty(room[n], np.int32)
+    tmp = np.empty(room[n], np.uint32)
     counts = np.zeros(n + 1, np.int64)
     for i in nb.prange(n):
         cx = cell[i] % nx
@@ -73,8 +73,8 @@ def _search(x, y, radius, cell, cstart, order, nx, ny):
                     tmp[p] = order[k]
                     p += 1
         counts[i + 1] = p - room[i]
-    start = np.cumsum(counts)
-    nbr = np.empty(start[n], np.int32)
+    start = np.cumsum(counts).astype(np.uint32)
+    nbr = np.empty(start[n], np.uint32)
     for i in nb.prange(n):
         q = room[i]
         for k in range(start[i], start[i + 1]):

@@ -69,9 +69,9 @@ def support_pairs(x, y, start, nbr, h, kernel, eta2):
             if _in_support(r2, lim, lim2):
                 c += 1
         cnt[i + 1] = c
-    st = np.cumsum(cnt)
+    st = np.cumsum(cnt).astype(np.uint32)
     m = st[n]
-    nb2 = np.empty(m, np.int32)
+    nb2 = np.empty(m, np.uint32)
     w = np.empty(m)
     gx = np.empty(m)
     gy = np.empty(m)
