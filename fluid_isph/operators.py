@@ -280,6 +280,42 @@ def velocity_divergence(vx, vy, vol, start, nbr, gx, gy, rows):
     return out
 
 
+@nb.njit(cache=True)
+def predictor(x, y, vx, vy, ax, ay, g, dt, rows):
+    """Eqs. 7-8 on ``rows``, in place: v* = v^n + (nu lap v^n - g e_y) dt, with the viscous
+    acceleration (ax, ay) of Eq. 3, and r* = r^n + v* dt. Returns r^n and v^n of the rows
+    (the corrector's start). One compiled loop: the same operations as numpy over the rows,
+    without the fancy-indexed temporaries (most of the step's Python time)."""
+    m = rows.size
+    xn = np.empty(m)
+    yn = np.empty(m)
+    vxn = np.empty(m)
+    vyn = np.empty(m)
+    for k in range(m):
+        i = rows[k]
+        xn[k] = x[i]
+        yn[k] = y[i]
+        vxn[k] = vx[i]
+        vyn[k] = vy[i]
+        vx[i] = vxn[k] + ax[i] * dt
+        vy[i] = vyn[k] + (ay[i] - g) * dt
+        x[i] = xn[k] + vx[i] * dt
+        y[i] = yn[k] + vy[i] * dt
+    return xn, yn, vxn, vyn
+
+
+@nb.njit(cache=True)
+def corrector(x, y, vx, vy, gpx, gpy, xn, yn, vxn, vyn, dt, rows):
+    """Eqs. 9-10 on ``rows``, in place: v^{n+1} = v* - (grad P / rho) dt (gpx, gpy = grad P / rho)
+    and r^{n+1} = r^n + (v^{n+1} + v^n) dt / 2, from the predictor's r^n, v^n."""
+    for k in range(rows.size):
+        i = rows[k]
+        vx[i] -= gpx[i] * dt
+        vy[i] -= gpy[i] * dt
+        x[i] = xn[k] + 0.5 * (vx[i] + vxn[k]) * dt
+        y[i] = yn[k] + 0.5 * (vy[i] + vyn[k]) * dt
+
+
 @nb.njit(cache=True, parallel=True)
 def viscous_term(x, y, vx, vy, vol, nu, start, nbr, h, kernel, eta2, rows):
     """Eq. 3, nu lap v_i = sum_j 2 nu V_j (r_ij . grad W_ij)/(r_ij^2 + eta^2) v_ij (rho, nu uniform).

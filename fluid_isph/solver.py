@@ -260,12 +260,7 @@ class Solver:
         tm["neighbours"] += t1 - t0
 
         ax, ay = ops.viscous_term(P.x, P.y, P.vx, P.vy, P.vol, cfg.nu, nl.start, nl.nbr, h, self.kernel_id, eta2, fr)
-        x_n, y_n = P.x[fr].copy(), P.y[fr].copy()
-        vx_n, vy_n = P.vx[fr].copy(), P.vy[fr].copy()
-        P.vx[fr] = vx_n + ax[fr] * dt
-        P.vy[fr] = vy_n + (ay[fr] - cfg.g) * dt
-        P.x[fr] = x_n + P.vx[fr] * dt
-        P.y[fr] = y_n + P.vy[fr] * dt
+        x_n, y_n, vx_n, vy_n = ops.predictor(P.x, P.y, P.vx, P.vy, ax, ay, cfg.g, dt, fr)
         self._apply_wall_motion()
         t2 = time.perf_counter()
         tm["operators"] += t2 - t1
@@ -333,10 +328,7 @@ class Solver:
         if cfg.surface_gradient == "corrected" and cfg.gradient != "corrected":
             self.surface_corrected += ops.surface_gradient(p / rho, P.x, P.y, P.vol, st, nb, gx, gy, srows, use,
                                                            SURFACE_GRADIENT_LAM_MIN, gpx, gpy)
-        P.vx[fr] -= gpx[fr] * dt
-        P.vy[fr] -= gpy[fr] * dt
-        P.x[fr] = x_n + 0.5 * (P.vx[fr] + vx_n) * dt
-        P.y[fr] = y_n + 0.5 * (P.vy[fr] + vy_n) * dt
+        ops.corrector(P.x, P.y, P.vx, P.vy, gpx, gpy, x_n, y_n, vx_n, vy_n, dt, fr)
         if cfg.shifting > 0.0:
             along = near if cfg.shifting_near_surface else surf
             dx, dy = ops.shifting(s_x, s_y, P.vx, P.vy, along, fr, cfg.shifting, h, dt, 0.1 * cfg.dr,
