@@ -11,7 +11,9 @@ One step, n -> n+1:
      the kernel-corrected form (not in the paper);
   7. particle shifting (not in the paper), with ``shifting_correct`` the velocity moved with it.
 """
+import ctypes
 import math
+import os
 import time
 from dataclasses import dataclass, field
 
@@ -35,6 +37,35 @@ def _single_threaded_blas():
         threadpool_limits(1, user_api="blas")
     except ImportError:  # pragma: no cover - threadpoolctl is a declared dependency
         pass
+
+
+_MALLOC_SET = False
+
+
+def _keep_freed_memory():
+    """Keep freed memory in the process's heap (glibc ``mallopt``: trim threshold 1 GiB, mmap
+    threshold 256 MiB). Every step allocates its pair, neighbour and matrix arrays anew (about
+    10 MB at dr = 0.008); glibc handed such blocks back to the kernel when they were freed and
+    the next step faulted them in again, page by page: 1300 page faults and 3 ms in each pair
+    kernel call on this VM, 11 % of the paper case (docs/benchmarks.md, session 18). Once per
+    process; not on other C libraries, and a ``MALLOC_TRIM_THRESHOLD_``, ``MALLOC_MMAP_THRESHOLD_``
+    or ``GLIBC_TUNABLES`` setting in the environment wins."""
+    global _MALLOC_SET
+    if _MALLOC_SET:
+        return
+    _MALLOC_SET = True
+    env = os.environ
+    if any(k in env for k in ("MALLOC_TRIM_THRESHOLD_", "MALLOC_MMAP_THRESHOLD_", "GLIBC_TUNABLES")):
+        return
+    try:
+        libc = ctypes.CDLL(None)
+        mallopt = libc.mallopt
+    except (OSError, AttributeError):  # pragma: no cover - not glibc
+        return
+    mallopt.argtypes = (ctypes.c_int, ctypes.c_int)
+    m_trim_threshold, m_mmap_threshold = -1, -3  # glibc's <malloc.h>
+    mallopt(m_mmap_threshold, 256 << 20)
+    mallopt(m_trim_threshold, 1 << 30)
 
 
 class SimulationError(RuntimeError):
@@ -188,6 +219,7 @@ class Solver:
     def __init__(self, particles: Particles, config: SolverConfig, moving=(), bounds=None):
         self.cfg = config.validate()
         _single_threaded_blas()
+        _keep_freed_memory()
         self.P = particles
         self.t = 0.0
         self.n_step = 0
