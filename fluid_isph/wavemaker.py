@@ -223,7 +223,15 @@ class _SolitaryPiston:
         t = np.asarray(t, dtype=float)
         active = t >= 0.0
         ta = np.where(active, t, 0.0)
-        x = self._solve(np.atleast_1d(ta)).reshape(ta.shape)
+        if ta.ndim == 0:
+            # the tank asks for X and V at the step's end, then X again for its readings:
+            # one solve (the same value; three were 3 % of a paper-case step)
+            memo = getattr(self, "_memo", None)
+            if memo is None or memo[0] != float(ta):
+                memo = self._memo = (float(ta), self._solve(np.atleast_1d(ta)).reshape(()))
+            x = memo[1]
+        else:
+            x = self._solve(np.atleast_1d(ta)).reshape(ta.shape)
         theta = self.q * (self.c * ta - x - self.lam)
         return t, active, x, theta
 
