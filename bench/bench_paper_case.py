@@ -90,6 +90,12 @@ def main():
     print(f"wall time median over {a.repeats}: {statistics.median(walls):.1f} s")
     print("per-step median [ms]: " + ", ".join(f"{k} {1e3 * statistics.median(v):.2f}" for k, v in rec.items())
           + f", total {1e3 * statistics.median([sum(x) for x in zip(*rec.values())]):.2f}")
+    tot = {k: sum(v) for k, v in rec.items()}
+    print("per-phase total [s]: " + ", ".join(f"{k} {v:.1f}" for k, v in tot.items())
+          + f", sum {sum(tot.values()):.1f}, outside the solver's timers {walls[-1] - sum(tot.values()):.1f}")
+    slow = sorted(sum(x) for x in zip(*rec.values()))
+    print(f"per-step total [ms]: 90th percentile {1e3 * slow[int(0.9 * (len(slow) - 1))]:.1f}, "
+          f"99th {1e3 * slow[int(0.99 * (len(slow) - 1))]:.1f}, max {1e3 * slow[-1]:.1f}")
     print(f"max R/h {best['R'][0] / tank.depth:.4f} at t = {best['R'][1]:.4f} s; "
           f"max F* {best['F'][0]:.4f} at t = {best['F'][1]:.4f} s; max F* smoothed over 0.02 s "
           f"{best['Fs'][0]:.4f} at t = {best['Fs'][1]:.4f} s")
