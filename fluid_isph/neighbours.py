@@ -69,9 +69,10 @@ def _search(x, y, radius, cell, cstart, order, nx, ny):
             for k in range(cstart[oy * nx + x0], cstart[oy * nx + x1]):
                 dx = xi - xs[k]
                 dy = yi - ys[k]
-                if dx * dx + dy * dy < r2 and order[k] != i:
-                    tmp[p] = order[k]
-                    p += 1
+                # written always, kept by advancing p: a third of the candidates pass, a
+                # branch on it mispredicted often (the room holds every candidate)
+                tmp[p] = order[k]
+                p += (dx * dx + dy * dy < r2) & (order[k] != i)
         counts[i + 1] = p - room[i]
     start = np.cumsum(counts).astype(np.uint32)
     nbr = np.empty(start[n], np.uint32)
