@@ -71,9 +71,13 @@ class Hierarchy:
         except np.linalg.LinAlgError:
             inv = np.linalg.pinv(coarse)
         self.coarse_pinv = np.ascontiguousarray(inv)
+        # the sweeps' cross-block flags of levels 1..L-2 (level 0's operator is the caller's, each solve)
+        self.cross = np.zeros(self.voff[-1], np.bool_)
+        for l, (m, _) in enumerate(csr, start=1):
+            _cross_rows(_unsigned(m.indptr), _unsigned(m.indices), self.cross[self.voff[l]:self.voff[l + 1]])
 
     def arrays(self):
-        return (self.n_levels, self.voff) + self.A + self.split + self.P + self.R + (self.coarse_pinv,)
+        return (self.n_levels, self.voff) + self.A + self.split + self.P + self.R + (self.coarse_pinv, self.cross)
 
 
 def _in_row_layout(m):
@@ -182,22 +186,24 @@ def _n_blocks(n):
     return GS_BLOCKS if n >= 1000 else 1  # small levels: plain Gauss-Seidel
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, parallel=True)
 def _cross_rows(ptr, ind, cross):
     """cross[i] = row i couples to another Gauss-Seidel block, or has no diagonal in its first
     slot: only those rows need the sweeps' general branch (in-block against before-the-sweep
-    values, the diagonal looked for)."""
+    values, the diagonal looked for). Row-parallel, without a branch per entry: it runs on the
+    finest level at every solve."""
     n = cross.size
     nblk = _n_blocks(n)
-    for bk in range(nblk):
+    for i in nb.prange(n):
+        bk = nblk - 1
+        while bk > 0 and bk * n // nblk > i:
+            bk -= 1
         lo = bk * n // nblk
         hi = (bk + 1) * n // nblk
-        for i in range(lo, hi):
-            c = ptr[i] == ptr[i + 1] or ind[ptr[i]] != i
-            for q in range(ptr[i], ptr[i + 1]):
-                if ind[q] < lo or ind[q] >= hi:
-                    c = True
-            cross[i] = c
+        c = ptr[i] == ptr[i + 1] or ind[ptr[i]] != i
+        for q in range(ptr[i], ptr[i + 1]):
+            c |= (ind[q] < lo) | (ind[q] >= hi)
+        cross[i] = c
 
 
 @nb.njit(cache=True, parallel=True)
@@ -387,7 +393,7 @@ def _dot(a, b):
 
 @nb.njit(cache=True)
 def _bicgstab(p0, i0, d0, s0, b, x0, tol, maxiter, n_levels, voff, aptr, aind, adat, apo, ano, asplit, pptr, pind,
-              pdat, ppo, pno, rptr, rind, rdat, rpo, rno, cpinv):
+              pdat, ppo, pno, rptr, rind, rdat, rpo, rno, cpinv, cross_coarse):
     """Right-preconditioned BiCGSTAB (van der Vorst 1992) with the V-cycle as preconditioner.
     Stops when the true residual ||b - A x|| <= tol ||b||; returns (x, iterations, relative residual)."""
     n = b.size
@@ -396,10 +402,9 @@ def _bicgstab(p0, i0, d0, s0, b, x0, tol, maxiter, n_levels, voff, aptr, aind, a
     bs = np.zeros(tot)
     rs = np.zeros(tot)
     xo = np.zeros(n)
-    cross = np.zeros(tot, np.bool_)
-    for l in range(n_levels - 1):
-        ptr, ind, _ = _level_operator(l, p0, i0, d0, aptr, aind, adat, apo, ano)
-        _cross_rows(ptr, ind, cross[voff[l]:voff[l + 1]])
+    cross = cross_coarse.copy()
+    if n_levels > 1:
+        _cross_rows(p0, i0, cross[voff[0]:voff[1]])
     x = x0.copy()
     r = np.empty(n)
     v = np.zeros(n)
