@@ -279,7 +279,7 @@ class PressureSolver:
         if fresh:
             its0 = its
         self.cache = (hier, its0, age + 1, its > its0 + self.rebuild_slack)
-        return x, its
+        return x, its, res
 
     def solve(self, m, b, x0):
         nb_ = np.linalg.norm(b)
@@ -287,10 +287,12 @@ class PressureSolver:
             self.last_iterations = 0
             self.last_residual = 0.0
             return np.zeros_like(b)
+        res = None
         if self.name == "direct":
             x, its = spla.splu(m.tocsc(), permc_spec="COLAMD").solve(b), 0
         elif self.name == "amg":
-            x, its = self._amg(m, b, x0)
+            # its residual is ||b - m x|| / ||b|| recomputed from x after the last iteration
+            x, its, res = self._amg(m, b, x0)
         else:
             it = [0]
 
@@ -306,7 +308,7 @@ class PressureSolver:
                                   restart=50, callback=count, callback_type="pr_norm")
             its = it[0]
         self.last_iterations = its
-        self.last_residual = float(np.linalg.norm(b - m @ x) / nb_)
+        self.last_residual = float(np.linalg.norm(b - m @ x) / nb_) if res is None else float(res)
         return x
 
 

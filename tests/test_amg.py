@@ -75,6 +75,17 @@ def test_pressure_solver_reuses_then_rebuilds_the_hierarchy():
     assert np.allclose(x, spla.spsolve(m.tocsc(), b), rtol=0, atol=1e-7 * np.abs(x).max())
 
 
+def test_reported_residual_is_the_true_residual_of_the_returned_solution():
+    # the AMG path reports the residual the compiled solve recomputes from x (not a recurrence)
+    ps = PressureSolver("amg", tol=1e-6)
+    m = _poisson(40, 30, 0.1)
+    b = np.sin(np.arange(m.shape[0]) * 0.3) + 1.0
+    x = ps.solve(m, b, np.zeros_like(b))
+    true = np.linalg.norm(b - m @ x) / np.linalg.norm(b)
+    assert 1e-9 < true <= 1e-6
+    assert ps.last_residual == pytest.approx(true, rel=1e-6)
+
+
 def test_repeated_solves_are_bit_identical():
     m = _poisson(50, 30, 0.2)
     b = np.cos(np.arange(m.shape[0]) * 0.1)
