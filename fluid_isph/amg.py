@@ -467,15 +467,23 @@ def _unsigned(a):
     indices spare numba's negative-index wraparound on every gathered x[ind[q]]: the products
     and sweeps ran twice as fast (docs/benchmarks.md, session 18)."""
     a = np.asarray(a)
+    if a.dtype == np.uint32:
+        return a
     return a.view(np.uint32) if a.dtype == np.int32 else a.astype(np.uint32)
 
 
-def bicgstab_amg(m, b, x0, hier: Hierarchy, tol=1e-8, maxiter=500):
+def bicgstab_amg(m, b, x0, hier: Hierarchy, tol=1e-8, maxiter=500, split=None):
     """Solve m x = b from x0 by BiCGSTAB preconditioned with a V-cycle of ``hier``
-    (whose finest operator is replaced by m). Returns (x, iterations, relative residual)."""
+    (whose finest operator is replaced by m). Returns (x, iterations, relative residual).
+    ``split``: the caller's word that m's rows are in :func:`_row_layout`'s order, with the
+    upper part of row i from slot split[i] (the PPE assembly's); otherwise a pass finds it
+    (and reorders a copy where needed)."""
     if m.shape[0] != hier.n[0]:
         raise ValueError(f"matrix size {m.shape[0]} does not match the hierarchy's {hier.n[0]}")
     ptr = _unsigned(m.indptr)
-    ind, dat, split = _row_layout(ptr, _unsigned(m.indices), np.asarray(m.data, np.float64))
+    if split is None:
+        ind, dat, split = _row_layout(ptr, _unsigned(m.indices), np.asarray(m.data, np.float64))
+    else:
+        ind, dat, split = _unsigned(m.indices), np.asarray(m.data, np.float64), _unsigned(split)
     return _bicgstab(ptr, ind, dat, split, np.asarray(b, np.float64), np.asarray(x0, np.float64), float(tol), int(maxiter),
                      *hier.arrays())

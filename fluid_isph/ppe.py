@@ -103,7 +103,9 @@ def assemble(start, nbr, a, w, kind, uidx, rows, sw, cw, src, diag0):
     summed in the order met: duplicates were an eighth of the entries that every product and
     smoothing sweep of the solve reads. Each row is the diagonal, then the columns below it, then
     those above it, each part in the order met: the layout the AMG solve works in
-    (:func:`fluid_isph.amg._row_layout`), so it needs no copy.
+    (:func:`fluid_isph.amg._row_layout`), so it needs no copy; ``split`` (the fifth array
+    returned) holds each row's first slot above the diagonal, which spares the solve the pass
+    that finds it.
     """
     return _assemble(start, nbr, a, w, kind, uidx, rows, sw, cw, src, diag0, max(1, min(nb.get_num_threads(), rows.size)))
 
@@ -193,6 +195,8 @@ def _assemble(start, nbr, a, w, kind, uidx, rows, sw, cw, src, diag0, nchunk):
     indptr = np.cumsum(used)
     data = np.empty(indptr[nu])
     indices = np.empty(indptr[nu], np.int32)
+    split = np.empty(nu + 1, np.uint32)
+    split[nu] = indptr[nu]
     for r in nb.prange(nu):  # diagonal, then the columns below it, then those above (amg._row_layout)
         q0 = room[r]
         q1 = q0 + indptr[r + 1] - indptr[r]
@@ -205,12 +209,13 @@ def _assemble(start, nbr, a, w, kind, uidx, rows, sw, cw, src, diag0, nchunk):
                 data[k] = tdata[q]
                 indices[k] = tind[q]
                 k += 1
+        split[r] = k
         for q in range(q0 + 1, q1):
             if tind[q] >= r:
                 data[k] = tdata[q]
                 indices[k] = tind[q]
                 k += 1
-    return indptr, indices, data, b
+    return indptr, indices, data, b, split
 
 
 @nb.njit(cache=True, parallel=True)
@@ -267,21 +272,23 @@ class PressureSolver:
         self.n_setups += 1
         return amg.build_hierarchy(m)
 
-    def _amg(self, m, b, x0):
+    def _amg(self, m, b, x0, split=None):
         hier, its0, age, due = self.cache if self.cache is not None else (None, 0, 0, True)
         fresh = due or hier.n[0] != m.shape[0] or age >= self.max_age
         if fresh:
             hier, age = self._build(m), 0
-        x, its, res = amg.bicgstab_amg(m, b, x0, hier, self.tol, self.maxiter)
+        x, its, res = amg.bicgstab_amg(m, b, x0, hier, self.tol, self.maxiter, split)
         if res > self.tol and not fresh:
             hier, age, fresh = self._build(m), 0, True
-            x, its, res = amg.bicgstab_amg(m, b, x0, hier, self.tol, self.maxiter)
+            x, its, res = amg.bicgstab_amg(m, b, x0, hier, self.tol, self.maxiter, split)
         if fresh:
             its0 = its
         self.cache = (hier, its0, age + 1, its > its0 + self.rebuild_slack)
         return x, its, res
 
-    def solve(self, m, b, x0):
+    def solve(self, m, b, x0, split=None):
+        """x of m x = b from the guess x0. ``split``: m's rows are already diagonal, lower, upper,
+        with the upper part of row i from slot split[i] (:func:`assemble`; the AMG solve uses it)."""
         nb_ = np.linalg.norm(b)
         if nb_ == 0.0:
             self.last_iterations = 0
@@ -292,7 +299,7 @@ class PressureSolver:
             x, its = spla.splu(m.tocsc(), permc_spec="COLAMD").solve(b), 0
         elif self.name == "amg":
             # its residual is ||b - m x|| / ||b|| recomputed from x after the last iteration
-            x, its, res = self._amg(m, b, x0)
+            x, its, res = self._amg(m, b, x0, split)
         else:
             it = [0]
 

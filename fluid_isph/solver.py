@@ -337,12 +337,12 @@ class Solver:
 
         uidx = np.full(P.n, -1, np.int64)
         uidx[unknown] = np.arange(unknown.size)
-        indptr, indices, data, b = ppe.assemble(st, nb, a, w, P.kind, uidx, unknown, sw, cw, src, diag0)
+        indptr, indices, data, b, split = ppe.assemble(st, nb, a, w, P.kind, uidx, unknown, sw, cw, src, diag0)
         m = ppe.build_matrix(indptr, indices, data, unknown.size)
         t5 = time.perf_counter()
         tm["ppe_assembly"] += t5 - t4
 
-        pu = self.pressure.solve(m, b, P.p[unknown]) if unknown.size else np.zeros(0)
+        pu = self.pressure.solve(m, b, P.p[unknown], split) if unknown.size else np.zeros(0)
         t6 = time.perf_counter()
         tm["ppe_solve"] += t6 - t5
 

@@ -86,7 +86,7 @@ def test_assembly_merges_wall_duplicates_into_one_entry_per_column(monkeypatch):
     P, _ = build(0.02, 0.02)
     s = Solver(P, SolverConfig(dr=0.02, dt=5e-4, solver="direct"))
     s.step()
-    args, (indptr, indices, data, b) = got[0]
+    args, (indptr, indices, data, b, split_asm) = got[0]
     n = args[6].size
     ref, bref, n_contributions = _reference_matrix(*args)
     assert ref.nnz < n_contributions  # duplicates existed and were merged
@@ -101,6 +101,12 @@ def test_assembly_merges_wall_duplicates_into_one_entry_per_column(monkeypatch):
     assert ind_l is indices and dat_l is data
     below_counts = [int((indices[indptr[r] + 1:indptr[r + 1]] < r).sum()) for r in range(n)]
     assert np.array_equal(split[:-1], indptr[:-1] + 1 + np.asarray(below_counts))
+    assert np.array_equal(split_asm, split)  # the split the assembly hands the AMG solve
+    m = sp.csr_matrix((data, indices, indptr), shape=(n, n))
+    hier = amg.build_hierarchy(m)
+    found = amg.bicgstab_amg(m, b, np.zeros(n), hier, 1e-10)
+    given = amg.bicgstab_amg(m, b, np.zeros(n), hier, 1e-10, split=split_asm)
+    assert all(np.array_equal(u, v) for u, v in zip(found, given))
     m = sp.csr_matrix((data, indices, indptr), shape=(n, n))
     assert m.nnz == ref.nnz
     scale = np.abs(ref.data).max()
