@@ -13,9 +13,9 @@ def _one_step(dr=0.02, solver="direct"):
     got = []
     real = s.pressure.solve
 
-    def grab(m, b, x0):
+    def grab(m, b, x0, split=None):
         got.append((m.copy(), b.copy()))
-        return real(m, b, x0)
+        return real(m, b, x0, split)
 
     s.pressure.solve = grab
     s.step()
