@@ -2,7 +2,8 @@
 
     python bench/bench_paper_case.py [--dt 5e-4 | --dt auto] [--t-end 4] [--dr 0.008] [--repeats 1] [--threads N] [key=value ...]
 
-Prints the wall time, the per-step median of each phase, steps, max runup R/h and max force ratio
+Prints the wall time, the per-step median and the run's total of each phase (and the time outside
+the solver's timers), the 90th/99th percentile of the per-step cost, steps, max runup R/h and max force ratio
 (t > 0.3 s) with their times, the force maximum smoothed over 0.02 s (the validation's peak rule), the PPE residual reached (median and max), AMG setups and wall-guard
 corrections. ``--dt auto`` is the case command's: each step 0.25 h / max |v|, capped at the static
 CFL step 0.25 h / sqrt(g (h + H)) (or ``--dt-max``). key=value pairs override WaveTankConfig fields

@@ -82,8 +82,7 @@ class Hierarchy:
 
 def _in_row_layout(m):
     """(m with its rows in :func:`_row_layout`'s order, the rows' split array)."""
-    ind, dat, split = _row_layout(np.asarray(m.indptr, np.uint32), np.asarray(m.indices, np.uint32),
-                                  np.asarray(m.data, np.float64))
+    ind, dat, split = _row_layout(_unsigned(m.indptr), _unsigned(m.indices), np.asarray(m.data, np.float64))
     return sp.csr_matrix((dat, ind, m.indptr), shape=m.shape), split
 
 

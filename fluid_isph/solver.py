@@ -12,6 +12,7 @@ One step, n -> n+1:
   7. particle shifting (not in the paper), with ``shifting_correct`` the velocity moved with it.
 """
 import ctypes
+import functools
 import math
 import os
 import time
@@ -39,9 +40,7 @@ def _single_threaded_blas():
         pass
 
 
-_MALLOC_SET = False
-
-
+@functools.cache
 def _keep_freed_memory():
     """Keep freed memory in the process's heap (glibc ``mallopt``: trim threshold 1 GiB, mmap
     threshold 256 MiB). Every step allocates its pair, neighbour and matrix arrays anew (about
@@ -50,10 +49,6 @@ def _keep_freed_memory():
     kernel call on this VM, 11 % of the paper case (docs/benchmarks.md, session 18). Once per
     process; not on other C libraries, and a ``MALLOC_TRIM_THRESHOLD_``, ``MALLOC_MMAP_THRESHOLD_``
     or ``GLIBC_TUNABLES`` setting in the environment wins."""
-    global _MALLOC_SET
-    if _MALLOC_SET:
-        return
-    _MALLOC_SET = True
     env = os.environ
     if any(k in env for k in ("MALLOC_TRIM_THRESHOLD_", "MALLOC_MMAP_THRESHOLD_", "GLIBC_TUNABLES")):
         return

@@ -115,6 +115,7 @@ class _SolitaryPiston:
         self.start_fraction = float(_sech2(self.q * self.lam))
         self._A = self.H / (self.q * self.h)  # half the nominal stroke
         self._T0 = math.tanh(self.q * self.lam)
+        self._memo = None  # (t, X) of the last scalar time solved (see _theta)
 
     # -- subclass hook ---------------------------------------------------------------
     @staticmethod
@@ -226,7 +227,7 @@ class _SolitaryPiston:
         if ta.ndim == 0:
             # the tank asks for X and V at the step's end, then X again for its readings:
             # one solve (the same value; three were 3 % of a paper-case step)
-            memo = getattr(self, "_memo", None)
+            memo = self._memo
             if memo is None or memo[0] != float(ta):
                 memo = self._memo = (float(ta), self._solve(np.atleast_1d(ta)).reshape(()))
             x = memo[1]

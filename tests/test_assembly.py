@@ -107,7 +107,6 @@ def test_assembly_merges_wall_duplicates_into_one_entry_per_column(monkeypatch):
     found = amg.bicgstab_amg(m, b, np.zeros(n), hier, 1e-10)
     given = amg.bicgstab_amg(m, b, np.zeros(n), hier, 1e-10, split=split_asm)
     assert all(np.array_equal(u, v) for u, v in zip(found, given))
-    m = sp.csr_matrix((data, indices, indptr), shape=(n, n))
     assert m.nnz == ref.nnz
     scale = np.abs(ref.data).max()
     assert np.abs((m - ref).toarray()).max() <= 1e-13 * scale
