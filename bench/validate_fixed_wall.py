@@ -33,9 +33,12 @@ the sampled surface profiles and the tables as CSV.
    order log(e1/e2)/log(dr1/dr2) (= /log 2 for halved dr); with three resolutions also the
    reference-free Richardson order log(|R1 - R2| / |R2 - R3|)/log 2 (Su & Mirie is itself a
    third-order theory, so e need not go to 0 as dr -> 0: the Richardson order is the cleaner test).
-   The default spacings are 0.02, 0.01, 0.005 m, not 0.016, 0.008, 0.004: 0.016 m does not divide
-   the 0.2 m depth (12.5 layers; the lattice would hold 0.192 m of water, a 4 % depth error that
-   would swamp the runup error), and the case command refuses it.
+   The default spacings are the issue's 0.016, 0.008, 0.004 m. A spacing that does not divide the
+   0.2 m depth into whole layers (0.016 m: 12.5) runs at the nearest one that does
+   (``diagnostics.whole_layer_spacing``: 0.2/13 = 0.01538 m, dr/h = 1/13 against 1/12.5), and the
+   tables give the spacing run. Filling 12 layers of 0.016 m instead would hold 0.192 m of water, a
+   4 % depth error in every R/h and F*. The Richardson order takes the unequal ratios
+   (0.01538/0.008 = 1.92, then 2) into account (``diagnostics.richardson``).
 
 ``--dt auto`` runs the case with its CFL-adaptive step; the series are then resampled on a uniform
 grid of AUTO_GRID seconds for the force's moving average and the peak spacing (maxima and their
@@ -45,7 +48,7 @@ the two steps around 1.60 s and 1.89 s.
 Threads: numba runs with ``--threads`` threads (default 1) and OpenBLAS with 1 unless
 OPENBLAS_NUM_THREADS is set: on the shared 2-core machine that was the fastest setting
 (docs/benchmarks.md). At dr = 0.008 a 4 s run is 8000 steps of ~50 ms single-threaded there,
-i.e. ~7 min; the full default validation is about 1.5 h, dominated by the dr = 0.005 study run.
+i.e. ~7 min; the study's dr = 0.004 run is the longest.
 """
 import argparse
 import csv
@@ -72,7 +75,7 @@ from scipy.optimize import curve_fit  # noqa: E402
 from scipy.signal import find_peaks  # noqa: E402
 
 from fluid_isph.cases import fixed_wall  # noqa: E402
-from fluid_isph.diagnostics import moving_average as smooth  # noqa: E402
+from fluid_isph.diagnostics import moving_average as smooth, richardson, whole_layer_spacing  # noqa: E402
 from fluid_isph.wavemaker import PADDLE_KINDS  # noqa: E402
 from fluid_isph.theory import solitary_celerity, solitary_eta, solitary_wave_k, su_mirie_runup  # noqa: E402
 
@@ -344,7 +347,8 @@ def main(argv=None):
                     help="coarse smoke version: dr = 0.02, H/h = 0.3 and 0.5, resolution study dr = 0.04, 0.02")
     ap.add_argument("--ratios", default=None, help="H/h values of the sweep (default 0.1,...,0.6; --quick 0.3,0.5)")
     ap.add_argument("--study-dr", default=None,
-                    help="spacings of the resolution study at H/h = 0.3 (default 0.02,0.01,0.005; --quick 0.04,0.02)")
+                    help="spacings of the resolution study at H/h = 0.3, each snapped to whole layers of the depth "
+                    "(default 0.016,0.008,0.004, run as 0.2/13, 0.008, 0.004; --quick 0.04,0.02)")
     ap.add_argument("--smooth", type=float, default=fixed_wall.SMOOTH_WINDOW,
                     help=f"moving-average window for force peak detection [s] (default {fixed_wall.SMOOTH_WINDOW:g}, "
                     "the case summary's)")
@@ -368,7 +372,16 @@ def main(argv=None):
     case_options += ["--paddle", args.paddle]
     dr = args.dr if args.dr is not None else (0.02 if args.quick else 0.008)
     ratios = [float(s) for s in (args.ratios or ("0.3,0.5" if args.quick else "0.1,0.2,0.3,0.4,0.5,0.6")).split(",")]
-    study_dr = [float(s) for s in (args.study_dr or ("0.04,0.02" if args.quick else "0.02,0.01,0.005")).split(",")]
+    study_asked = [float(s) for s in (args.study_dr or ("0.04,0.02" if args.quick else "0.016,0.008,0.004")).split(",")]
+    try:
+        study_dr = [whole_layer_spacing(d, DEPTH) for d in study_asked]
+    except ValueError as e:
+        print(f"error: --study-dr: {e}", file=sys.stderr)
+        return 1
+    for a, d in zip(study_asked, study_dr):
+        if not math.isclose(a, d, rel_tol=1e-9):
+            print(f"note: study spacing {a:g} m does not divide the depth {DEPTH:g} m into whole layers "
+                  f"({DEPTH / a:g}); running {d:.6g} m ({round(DEPTH / d)} layers) instead", flush=True)
     out = args.out or (ROOT / "docs" / "validation_fixed_wall" / ("quick" if args.quick else ""))
     data = out / "data"
     data.mkdir(parents=True, exist_ok=True)
@@ -385,7 +398,7 @@ def main(argv=None):
     args.dt = "auto" if case.dt is None else case.dt
     load0 = os.getloadavg()[0]
     t_start = time.perf_counter()
-    print(f"validate_fixed_wall: dr = {dr:g}, dt = {_dt_text(args.dt)}, H/h = {ratios}, study dr = {study_dr}, "
+    print(f"validate_fixed_wall: dr = {dr:g}, dt = {_dt_text(args.dt)}, H/h = {ratios}, study dr = {[float(f'{d:.6g}') for d in study_dr]}, "
           f"numba threads {numba.get_num_threads()}, OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}, "
           f"load {load0:.1f}", flush=True)
 
@@ -480,25 +493,28 @@ def main(argv=None):
             e_prev = abs(Rs[i - 1] - R_sm) / R_sm
             if e > 0 and e_prev > 0:
                 order = math.log(e_prev / e) / math.log(study[i - 1]["dr"] / res["dr"])
-        srow.append([f"{res['dr']:g}", fmt(R, ".4f"), fmt(e * 100 if e is not None else None, ".2f"), fmt(order, ".2f"),
+        asked = next((a for a, d in zip(study_asked, study_dr) if math.isclose(d, res["dr"])), res["dr"])
+        srow.append([f"{res['dr']:.5g}" + ("" if math.isclose(asked, res["dr"]) else f" (asked {asked:g})"),
+                     f"{DEPTH / res['dr']:.4g}", fmt(R, ".4f"), fmt(e * 100 if e is not None else None, ".2f"), fmt(order, ".2f"),
                      f"{res['wall_s']:.0f}"])
         scsv.append([res["dr"], R, e, order, res["wall_s"]])
     write_csv(data / "resolution.csv", ["dr", "R_over_h", "rel_err_su_mirie", "observed_order", "wall_s"], scsv)
     plot_resolution(study, out / "resolution.png")
     md.append(f"## 4. Resolution study, H/h = {STUDY_RATIO} (Su & Mirie R/h = {R_sm:.4f})\n")
-    md.append(md_table(["dr [m]", "R/h", "rel. error vs Su & Mirie [%]", "observed order vs previous dr", "run wall time [s]"],
+    md.append(md_table(["dr [m]", "h/dr", "R/h", "rel. error vs Su & Mirie [%]", "observed order vs previous dr", "run wall time [s]"],
                        srow))
     if len(Rs) >= 3 and None not in Rs[-3:]:
-        d1, d2 = abs(Rs[-3] - Rs[-2]), abs(Rs[-2] - Rs[-1])
-        ratio = study[-3]["dr"] / study[-2]["dr"]
-        if (Rs[-2] - Rs[-3]) * (Rs[-1] - Rs[-2]) < 0:
-            md.append("\nThe three finest R/h are not monotone in dr: no Richardson order or extrapolation (the "
-                      "sequence is not in the asymptotic range, or its changes are within the runup's run-to-run "
-                      "scatter).")
-        elif d1 > 0 and d2 > 0:
-            p = math.log(d1 / d2) / math.log(ratio)
-            md.append(f"\nRichardson (reference-free) order from the three finest: log(abs(R1-R2)/abs(R2-R3))/log({ratio:g}) "
-                      f"= {p:.2f}; extrapolated R/h = {Rs[-1] + (Rs[-1] - Rs[-2]) / (ratio ** p - 1):.4f}.")
+        d3 = [r["dr"] for r in study[-3:]]
+        p, R_ext = richardson(d3, Rs[-3:])
+        ratios_txt = f"{d3[0] / d3[1]:.3g} and {d3[1] / d3[2]:.3g}"
+        if p is None:
+            md.append(f"\nThe three finest R/h (spacing ratios {ratios_txt}) are not monotone in dr, or their "
+                      "observed order is outside (0.05, 20): no Richardson order or extrapolation (the sequence "
+                      "is not in the asymptotic range, or its changes are within the runup's run-to-run scatter).")
+        else:
+            md.append(f"\nRichardson (reference-free) order from the three finest (spacing ratios {ratios_txt}; "
+                      f"R1 - R2 : R2 - R3 = (dr1^p - dr2^p) : (dr2^p - dr3^p)): p = {p:.2f}; extrapolated "
+                      f"R/h = {R_ext:.4f} ({100 * (R_ext - R_sm) / R_sm:+.1f} % against Su & Mirie).")
     md.append("\n![resolution](resolution.png)\n")
     md.append(f"\nTotal wall time {time.perf_counter() - t_start:.0f} s; load avg {os.getloadavg()[0]:.1f} at the end.\n")
     text = "\n".join(md)

@@ -1,4 +1,5 @@
 """Gauges: pressure probes, surface elevation, runup, and the force normalisation (Eq. 15)."""
+import math
 import numba as nb
 import numpy as np
 
@@ -92,3 +93,44 @@ def smoothed_max(t, y, window=0.02, grid=5e-4, t_min=0.3):
         ys[tt <= t_min] = -np.inf
     k = int(np.argmax(ys))
     return float(ys[k]), float(tt[k])
+
+
+def whole_layer_spacing(dr, depth):
+    """The spacing nearest ``dr`` that divides ``depth`` into whole particle layers, depth / n with
+    n = floor(depth / dr + 1/2) >= 1 (a tie, 0.2 m / 0.016 m = 12.5, goes to the finer n = 13).
+    A resolution study asked at dr = 0.016, 0.008, 0.004 in the 0.2 m tank runs 0.2/13, 0.008, 0.004
+    and keeps the depth that R/h and F* are normalised by."""
+    for name, v in (("dr", dr), ("depth", depth)):
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise ValueError(f"{name} = {v!r} is not allowed; allowed: a finite number > 0")
+    n = max(1, math.floor(depth / dr + 0.5))
+    return depth / n
+
+
+def richardson(dr, f):
+    """Observed order p and extrapolated value of three results ``f`` at spacings ``dr`` (any
+    ratios, finest last), from f(dr) = f* + C dr^p: the root of
+    (f1 - f2) / (f2 - f3) = (dr1^p - dr2^p) / (dr2^p - dr3^p) in p in (0.05, 20).
+    Returns (p, f*), or (None, None) when the changes are not monotone or p is outside that range
+    (the sequence is not in its asymptotic range)."""
+    from scipy.optimize import brentq
+
+    d = np.asarray(dr, float)
+    y = np.asarray(f, float)
+    if d.shape != (3,) or y.shape != (3,) or not (d[0] > d[1] > d[2] > 0):
+        raise ValueError(f"richardson needs three spacings, coarsest first, > 0; got dr = {list(d)}")
+    a, b = y[0] - y[1], y[1] - y[2]
+    if a * b <= 0:
+        return None, None
+    ratio = a / b
+    r1, r2 = d[0] / d[2], d[1] / d[2]
+
+    def g(p):
+        return (r1**p - r2**p) / (r2**p - 1.0) - ratio
+
+    lo, hi = 0.05, 20.0
+    if g(lo) * g(hi) > 0:
+        return None, None
+    p = brentq(g, lo, hi, xtol=1e-12)
+    # f3 = f* + C dr3^p and b = C (dr2^p - dr3^p)
+    return float(p), float(y[2] - b / (r2**p - 1.0))
