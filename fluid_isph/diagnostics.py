@@ -1,4 +1,5 @@
-"""Gauges: pressure probes, surface elevation, runup, and the force normalisation (Eq. 15)."""
+"""Gauges: pressure probes, surface elevation, runup, and the force normalisation (Eq. 15);
+the smoothing of the force maxima; the resolution study's helpers (whole-layer spacing, Richardson order)."""
 import math
 import numba as nb
 import numpy as np
