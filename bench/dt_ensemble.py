@@ -52,9 +52,8 @@ def one_run(job):
     from fluid_isph.diagnostics import smoothed_max
 
     numba.set_num_threads(threads)
-    argv = ["--H-over-h", str(eps), "--t-end", str(t_end), "--paddle", paddle, "--no-progress", "--out", out]
-    argv += _dt_options(kind, step)
-    args = fixed_wall.parser().parse_args(argv + list(options))
+    args = fixed_wall.parser().parse_args(_case_argv(kind, step, eps, t_end, paddle, options)
+                                          + ["--no-progress", "--out", out])
     t0 = time.perf_counter()
     code, tank, rows = fixed_wall.run(args)
     wall = time.perf_counter() - t0
@@ -63,18 +62,23 @@ def one_run(job):
     t = np.array([r["t"] for r in rows])
     f = np.array([r["force_ratio"] for r in rows])
     R = np.array([r["runup_over_h"] for r in rows])
-    late = t > 0.3
-    fs, tfs = smoothed_max(t, f)
-    Rs, tRs = smoothed_max(t, R)
+    # the case summary's rules: raw force after its start-up transient, its smoothing window
+    late = t > fixed_wall.SETTLE_TIME
+    fs, tfs = smoothed_max(t, f, window=fixed_wall.SMOOTH_WINDOW, t_min=fixed_wall.SETTLE_TIME)
+    Rs, tRs = smoothed_max(t, R, window=fixed_wall.SMOOTH_WINDOW, t_min=fixed_wall.SETTLE_TIME)
     return {"kind": kind, "step": step, "code": code, "steps": len(rows), "wall": wall,
             "R": float(R.max()), "tR": float(t[np.argmax(R)]), "R_s": Rs, "F_s": fs, "tF_s": tfs,
             "F_raw": float(f[late].max()) if late.any() else float("nan")}
 
 
-def _dt_options(kind, step):
+def _case_argv(kind, step, eps, t_end, paddle, options):
+    """The case command's arguments of one run: a fixed step, or the adaptive one capped at ``step``
+    (None: the case's own static cap)."""
     if kind == "auto":
-        return ["--dt", "auto"] + ([] if step is None else ["--dt-max", str(step)])
-    return ["--dt", str(step)]
+        dt = ["--dt", "auto"] + ([] if step is None else ["--dt-max", str(step)])
+    else:
+        dt = ["--dt", str(step)]
+    return ["--H-over-h", str(eps), "--t-end", str(t_end), "--paddle", paddle, *dt, *options]
 
 
 def _name(kind, step):
@@ -123,16 +127,17 @@ def main(argv=None):
     # refuse a bad case before any run
     from fluid_isph.cases import fixed_wall
 
-    for kind, s in [("fixed", v) for v in fixed] + [("auto", v) for v in caps]:
-        argv_c = ["--H-over-h", str(a.H_over_h), "--t-end", str(a.t_end), "--paddle", a.paddle, *options]
-        argv_c += _dt_options(kind, s)
+    runs = [("fixed", v) for v in fixed] + [("auto", v) for v in caps]
+    for kind, s in runs:
         try:
+            argv_c = _case_argv(kind, s, a.H_over_h, a.t_end, a.paddle, options)
             fixed_wall.make_config(fixed_wall.parser().parse_args(argv_c)).validate()
         except (ValueError, SystemExit) as e:
             raise SystemExit(f"error: {_name(kind, s)}: {e}")
 
     threads = 1 if a.jobs > 1 else (os.cpu_count() or 1)
-    jobs = [(kind, s, a.H_over_h, a.t_end, a.paddle, options, threads, str(a.out / _name(kind, s).replace(" ", "_"))) for kind, s in [("fixed", v) for v in fixed] + [("auto", v) for v in caps]]
+    jobs = [(kind, s, a.H_over_h, a.t_end, a.paddle, options, threads, str(a.out / _name(kind, s).replace(" ", "_")))
+            for kind, s in runs]
     print(f"dt_ensemble: H/h = {a.H_over_h:g}, {a.paddle} paddle, fixed steps {fixed}, caps {caps}, "
           f"{a.jobs} job(s), load {os.getloadavg()[0]:.1f}, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}",
           flush=True)
