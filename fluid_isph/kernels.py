@@ -19,36 +19,40 @@ _SIGMA_WENDLAND = 7.0 / (4.0 * math.pi)
 
 @nb.njit(cache=True, inline="always")
 def kernel_w(r, h, kernel):
-    """Kernel value W(r, h) of Eq. 1 (cubic spline or Wendland C2), support 2h."""
+    """Kernel value W(r, h) of Eq. 1 (cubic spline or Wendland C2), support 2h.
+
+    Both pieces are evaluated and one is selected: in a disordered lattice the tests on q
+    mispredicted as branches (docs/benchmarks.md, session 22); the value is the same."""
     q = r / h
-    if q >= 2.0:
-        return 0.0
     if kernel == CUBIC:
         s = _SIGMA_CUBIC / (h * h)
-        if q < 1.0:
-            return s * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
         t = 2.0 - q
-        return s * 0.25 * t * t * t
-    s = _SIGMA_WENDLAND / (h * h)
-    t = 1.0 - 0.5 * q
-    return s * t * t * t * t * (2.0 * q + 1.0)
+        inner = s * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
+        outer = s * 0.25 * t * t * t
+        v = inner if q < 1.0 else outer
+    else:
+        s = _SIGMA_WENDLAND / (h * h)
+        t = 1.0 - 0.5 * q
+        v = s * t * t * t * t * (2.0 * q + 1.0)
+    return 0.0 if q >= 2.0 else v
 
 
 @nb.njit(cache=True, inline="always")
 def kernel_dw(r, h, kernel):
-    """Radial derivative dW/dr; grad_i W_ij = dW/dr * r_ij / |r_ij|."""
+    """Radial derivative dW/dr; grad_i W_ij = dW/dr * r_ij / |r_ij| (pieces selected, as in
+    :func:`kernel_w`)."""
     q = r / h
-    if q >= 2.0:
-        return 0.0
     if kernel == CUBIC:
         s = _SIGMA_CUBIC / (h * h * h)
-        if q < 1.0:
-            return s * (-3.0 * q + 2.25 * q * q)
         t = 2.0 - q
-        return -0.75 * s * t * t
-    s = _SIGMA_WENDLAND / (h * h * h)
-    t = 1.0 - 0.5 * q
-    return -5.0 * s * q * t * t * t
+        inner = s * (-3.0 * q + 2.25 * q * q)
+        outer = -0.75 * s * t * t
+        v = inner if q < 1.0 else outer
+    else:
+        s = _SIGMA_WENDLAND / (h * h * h)
+        t = 1.0 - 0.5 * q
+        v = -5.0 * s * q * t * t * t
+    return 0.0 if q >= 2.0 else v
 
 
 @nb.njit(cache=True, inline="always")

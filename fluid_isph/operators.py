@@ -22,9 +22,9 @@ def _pair(dx, dy, r2, r, h, kernel, eta2):
 
 @nb.njit(cache=True, inline="always")
 def _in_support(r2, lim, lim2):
-    """0 < r < lim, the test pair_kernels makes on r itself, with the root taken only for the
-    pairs that pass the cheap one on r^2 (the skin's pairs do not)."""
-    return r2 > 0.0 and r2 < lim2 and np.sqrt(r2) < lim
+    """0 < r < lim, the test pair_kernels makes on r itself (the one on r^2 first: at the
+    boundary the root may round to lim), without a branch."""
+    return (r2 > 0.0) & (r2 < lim2) & (np.sqrt(r2) < lim)
 
 
 @nb.njit(cache=True, parallel=True)
@@ -59,16 +59,20 @@ def support_pairs(x, y, start, nbr, h, kernel, eta2):
     cnt = np.zeros(n + 1, np.int64)
     lim = 2.0 * h
     lim2 = lim * lim
+    # the slots of the pairs inside, packed at the front of each particle's own candidate
+    # range: written always and kept by advancing c, a branch on the test mispredicted once
+    # the lattice had moved (docs/benchmarks.md, session 22)
+    keep = np.empty(nbr.size, np.uint32)
     for i in nb.prange(n):
-        c = 0
+        c = start[i]
         for k in range(start[i], start[i + 1]):
             j = nbr[k]
             dx = x[i] - x[j]
             dy = y[i] - y[j]
             r2 = dx * dx + dy * dy
-            if _in_support(r2, lim, lim2):
-                c += 1
-        cnt[i + 1] = c
+            keep[c] = k
+            c += _in_support(r2, lim, lim2)
+        cnt[i + 1] = c - start[i]
     st = np.cumsum(cnt).astype(np.uint32)
     m = st[n]
     nb2 = np.empty(m, np.uint32)
@@ -77,16 +81,16 @@ def support_pairs(x, y, start, nbr, h, kernel, eta2):
     gy = np.empty(m)
     f = np.empty(m)
     for i in nb.prange(n):
-        p = st[i]
-        for k in range(start[i], start[i + 1]):
+        q = start[i]
+        for p in range(st[i], st[i + 1]):
+            k = keep[q]
+            q += 1
             j = nbr[k]
             dx = x[i] - x[j]
             dy = y[i] - y[j]
             r2 = dx * dx + dy * dy
-            if _in_support(r2, lim, lim2):
-                nb2[p] = j
-                w[p], gx[p], gy[p], f[p] = _pair(dx, dy, r2, np.sqrt(r2), h, kernel, eta2)
-                p += 1
+            nb2[p] = j
+            w[p], gx[p], gy[p], f[p] = _pair(dx, dy, r2, np.sqrt(r2), h, kernel, eta2)
     return st, nb2, w, gx, gy, f
 
 
@@ -373,11 +377,13 @@ def viscous_term(x, y, vx, vy, vol, nu, start, nbr, h, kernel, eta2, rows):
             dx = x[i] - x[j]
             dy = y[i] - y[j]
             r2 = dx * dx + dy * dy
-            if r2 < lim2 and r2 > 0.0:  # the pairs of the skin are skipped before the root
-                r = np.sqrt(r2)
-                c = 2.0 * nu * vol[j] * kernel_dw(r, h, kernel) * r / (r2 + eta2)
-                sx += c * (vx[i] - vx[j])
-                sy += c * (vy[i] - vy[j])
+            r = np.sqrt(r2)
+            c = 2.0 * nu * vol[j] * kernel_dw(r, h, kernel) * r / (r2 + eta2)
+            # every candidate is evaluated and the skin's pairs selected out: the test as a
+            # branch mispredicted once the lattice had moved (docs/benchmarks.md, session 22)
+            c = c if (r2 < lim2) & (r2 > 0.0) else 0.0
+            sx += c * (vx[i] - vx[j])
+            sy += c * (vy[i] - vy[j])
         ax[i] = sx
         ay[i] = sy
     return ax, ay

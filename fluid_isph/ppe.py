@@ -203,18 +203,21 @@ def _assemble(start, nbr, a, w, kind, uidx, rows, sw, cw, src, diag0, nchunk):
         k = indptr[r]
         data[k] = tdata[q0]
         indices[k] = tind[q0]
-        k += 1
+        lo = k + 1
         for q in range(q0 + 1, q1):
-            if tind[q] < r:
-                data[k] = tdata[q]
-                indices[k] = tind[q]
-                k += 1
-        split[r] = k
+            lo += tind[q] < r
+        split[r] = lo
+        # a stable partition without a branch: which side a column falls on is a coin toss
+        # once the lattice has moved, and mispredicted as a branch (docs/benchmarks.md, session 22)
+        hi = lo
+        lo = k + 1
         for q in range(q0 + 1, q1):
-            if tind[q] >= r:
-                data[k] = tdata[q]
-                indices[k] = tind[q]
-                k += 1
+            below = tind[q] < r
+            d = lo if below else hi
+            data[d] = tdata[q]
+            indices[d] = tind[q]
+            lo += below
+            hi += 1 - below
     return indptr, indices, data, b, split
 
 

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from fluid_isph import operators as ops
-from fluid_isph.kernels import kernel_value
+from fluid_isph.kernels import dw, kernel_value
 from fluid_isph.neighbours import NeighbourList
 from fluid_isph.tank import build_tank
 
@@ -387,3 +387,28 @@ def test_surface_gradient_leaves_out_the_particles_not_in_use():
     counted = np.zeros(x.size), np.zeros(x.size)
     ops.surface_gradient(phi, x, y, vol, nl.start, nl.nbr, gx, gy, rows, np.ones(x.size, bool), 0.25, *counted)
     assert np.abs(counted[1][rows] + g).max() > 0.1 * g
+
+
+def test_viscous_term_is_eq3_over_the_support_only():
+    """Eq. 3 on a disordered cloud through a list with a wide skin (about half its pairs lie
+    beyond 2h) and one coincident pair: the sum over 0 < r < 2h of a dense all-pairs
+    evaluation. The skin's pairs and r = 0 must add nothing; the pairs inside all count."""
+    x, y, vol, _ = block(14, 10)
+    k = np.arange(x.size)
+    x = x + 0.3 * DR * np.sin(7.1 * k)
+    y = y + 0.3 * DR * np.cos(3.7 * k)
+    x[5], y[5] = x[6], y[6]
+    vx, vy = np.sin(40.0 * y) + 0.1 * k, np.cos(30.0 * x) - 0.05 * k
+    nu, eta2 = 1e-6, (0.1 * H) ** 2
+    nl = NeighbourList(x, y, 2.6 * H)
+    rows = np.arange(x.size)
+    ax, ay = ops.viscous_term(x, y, vx, vy, vol, nu, nl.start, nl.nbr, H, 0, eta2, rows)
+    dx, dy = x[:, None] - x[None, :], y[:, None] - y[None, :]
+    r = np.hypot(dx, dy)
+    inside = (r > 0.0) & (r < 2 * H)
+    c = np.where(inside, 2.0 * nu * vol[None, :] * dw(r, H, "cubic") * r / (r * r + eta2), 0.0)
+    ex = (c * (vx[:, None] - vx[None, :])).sum(axis=1)
+    ey = (c * (vy[:, None] - vy[None, :])).sum(axis=1)
+    assert 0.3 < 1.0 - inside.sum() / nl.nbr.size < 0.7
+    assert np.allclose(ax, ex, rtol=1e-12, atol=1e-12 * np.abs(ex).max())
+    assert np.allclose(ay, ey, rtol=1e-12, atol=1e-12 * np.abs(ey).max())
