@@ -43,7 +43,8 @@ ACCELERATIONS = ("constant", "aitken", "iqn-ils")  # cosim.coupling.ACCELERATION
 # [fluid] keys added after the first release: a scenario that leaves them at their FluidSection
 # defaults keeps its earlier sweep digest (cosim.sweep.scenario_digest)
 LATER_FLUID_KEYS = ("gradient", "shifting", "shifting_near_surface", "shifting_vfloor", "surface_offset", "kernel",
-                    "density_relax", "dry_rule", "shifting_correct", "surface_gradient", "shifting_anticlump")
+                    "density_relax", "dry_rule", "shifting_correct", "surface_gradient", "shifting_anticlump",
+                    "shifting_dt_ref")
 
 
 class ScenarioError(ValueError):
@@ -108,6 +109,7 @@ class FluidSection(_Section):
     shifting_correct: bool = False
     surface_gradient: Literal[SURFACE_GRADIENTS] = "same"
     shifting_anticlump: float = Field(0.0, ge=0.0, le=1.0, allow_inf_nan=False)
+    shifting_dt_ref: float = Field(0.0, ge=0.0, le=1.0, allow_inf_nan=False)
     surrogate: Optional[SurrogateSection] = None
 
 

@@ -64,6 +64,7 @@ class WaveTankConfig:
     shifting_correct: bool = False
     surface_gradient: str = "same"
     shifting_anticlump: float = 0.0
+    shifting_dt_ref: float = 0.0
     # surrogate options
     amplitude: float = 1.8
     t_peak: float = 2.2

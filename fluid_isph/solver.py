@@ -94,6 +94,21 @@ def density_relaxation(vol, start, nbr, w, rows, w0, n0, alpha, rho, dt):
     return out
 
 
+def shifting_step(dt, dt_ref):
+    """The step the shifting's D = A h |v| dt is taken over (not in the paper).
+
+    Without a reference (``dt_ref`` = 0), and for steps up to it, the step itself. A step longer
+    than ``dt_ref`` takes sqrt(dt dt_ref), i.e. sqrt(dt_ref/dt) of the plain shift. The next
+    projection removes the divergence a shift of size s leaves, an energy of order s^2, once a
+    step; with s ~ dt that loss grows as dt per unit time (docs/validation.md, session 20: 9.9 %
+    at dt = 1e-3 against 4.9 % at 5e-4). With s ~ sqrt(dt dt_ref) it is the reference step's at
+    any longer step, so a CFL-adaptive run dissipates as a run at dt_ref does (docs/benchmarks.md,
+    session 22)."""
+    if dt_ref <= 0.0 or dt <= dt_ref:
+        return dt
+    return math.sqrt(dt * dt_ref)
+
+
 @dataclass
 class SolverConfig:
     """Numerical parameters of the fluid solver (SI units)."""
@@ -121,6 +136,7 @@ class SolverConfig:
     shifting_vfloor: float = 0.0
     shifting_anticlump: float = 0.0
     shifting_correct: bool = False
+    shifting_dt_ref: float = 0.0
     wall_guard: bool = True
     skin: float = 0.3
     eta_ratio: float = 0.1
@@ -184,6 +200,9 @@ class SolverConfig:
         if not (isinstance(self.shifting_anticlump, (int, float)) and 0.0 <= self.shifting_anticlump <= 1.0):
             bad("shifting_anticlump", self.shifting_anticlump,
                 "[0, 1] (R of the shifting's anti-clumping weight 1 + R (W/W(dr))^4; 0 turns it off)")
+        if not (isinstance(self.shifting_dt_ref, (int, float)) and 0.0 <= self.shifting_dt_ref <= 1.0):
+            bad("shifting_dt_ref", self.shifting_dt_ref,
+                "[0, 1] s (reference step of the shifting's dissipation, shifting_step(); 0 turns it off)")
         if not (isinstance(self.density_relax, (int, float)) and 0.0 <= self.density_relax <= 0.5):
             bad("density_relax", self.density_relax, "[0, 0.5] (fraction of the density error removed per step; 0 turns it off)")
         if self.dry_rule not in DRY_RULES:
@@ -365,7 +384,8 @@ class Solver:
             along = near if cfg.shifting_near_surface else surf
             grad_c = (ops.anticlump_gradient(P.vol, st, nb, w, gx, gy, fr, self._w_dr, cfg.shifting_anticlump)
                       if cfg.shifting_anticlump > 0.0 else None)
-            dx, dy = ops.shifting(s_x, s_y, P.vx, P.vy, along, fr, cfg.shifting, h, dt, 0.1 * cfg.dr,
+            dx, dy = ops.shifting(s_x, s_y, P.vx, P.vy, along, fr, cfg.shifting, h,
+                                  shifting_step(dt, cfg.shifting_dt_ref), 0.1 * cfg.dr,
                                   cfg.shifting_vfloor, grad_c)
             if cfg.shifting_correct:
                 # the div v field with the corrected fluid velocities: walls keep the fluid's

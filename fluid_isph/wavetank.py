@@ -51,6 +51,7 @@ class WaveTankConfig:
     shifting_vfloor: float = 0.0
     shifting_anticlump: float = 0.0
     shifting_correct: bool = False
+    shifting_dt_ref: float = 0.0
     gradient: str = "symmetric"
     surface_gradient: str = "same"
     surface_offset: float = 0.5
@@ -80,7 +81,8 @@ class WaveTankConfig:
                             surface_offset=self.surface_offset, shifting_near_surface=self.shifting_near_surface,
                             shifting_vfloor=self.shifting_vfloor, shifting_anticlump=self.shifting_anticlump,
                             gradient=self.gradient,
-                            surface_gradient=self.surface_gradient, shifting_correct=self.shifting_correct)
+                            surface_gradient=self.surface_gradient, shifting_correct=self.shifting_correct,
+                            shifting_dt_ref=self.shifting_dt_ref)
 
     def validate(self):
         """Raise ValueError naming the parameter, its value and the allowed range (no compute);

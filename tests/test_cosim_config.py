@@ -39,6 +39,7 @@ def problems_of(data, base=Path("/tmp")):
      "[fluid] gradient = \"min\" is not allowed; allowed values: 'symmetric', 'corrected' or 'mps'"),
     ({"fluid": {"shifting_vfloor": 20.0}}, "[fluid] shifting_vfloor = 20.0 is out of range: it must be <= 10"),
     ({"fluid": {"shifting_anticlump": 1.5}}, "[fluid] shifting_anticlump = 1.5 is out of range: it must be <= 1"),
+    ({"fluid": {"shifting_dt_ref": -1e-3}}, "[fluid] shifting_dt_ref = -0.001 is out of range: it must be >= 0"),
     ({"fluid": {"density_relax": 0.6}}, "[fluid] density_relax = 0.6 is out of range: it must be <= 0.5"),
     ({"fluid": {"kernel": "gauss"}},
      "[fluid] kernel = \"gauss\" is not allowed; allowed values: 'cubic' or 'wendland'"),
@@ -201,7 +202,7 @@ def test_examples_are_valid(tmp_path):
 
 def test_later_fluid_keys_reach_the_solver_and_leave_earlier_sweep_digests_unchanged():
     """[fluid] gradient / shifting / shifting_near_surface / shifting_vfloor / surface_offset (added
-    in session 7), kernel / density_relax / dry_rule (session 8) shifting_correct (session 14), surface_gradient (session 16) and shifting_anticlump (session 19) reach the solver's configuration. A scenario that leaves them at their defaults
+    in session 7), kernel / density_relax / dry_rule (session 8) shifting_correct (session 14), surface_gradient (session 16), shifting_anticlump (session 19) and shifting_dt_ref (session 22) reach the solver's configuration. A scenario that leaves them at their defaults
     keeps the sweep digest it had before they existed, so a resumed sweep does not rerun its
     completed cases: the value below was computed on commit 56a359c, before the keys."""
     from cosim.config import wave_tank_config
@@ -214,11 +215,13 @@ def test_later_fluid_keys_reach_the_solver_and_leave_earlier_sweep_digests_uncha
                                                  "shifting_near_surface": False, "shifting_vfloor": 0.0,
                                                  "surface_offset": 0.5, "kernel": "cubic", "density_relax": 0.0,
                                                  "dry_rule": "full", "shifting_correct": False,
-                                                 "surface_gradient": "same", "shifting_anticlump": 0.0}}, Path("."))
+                                                 "surface_gradient": "same", "shifting_anticlump": 0.0,
+                                                 "shifting_dt_ref": 0.0}}, Path("."))
     assert scenario_digest(explicit) == scenario_digest(sc)
     opts = {"gradient": "mps", "shifting": 1.0, "shifting_near_surface": True, "shifting_vfloor": 0.5,
             "surface_offset": 0.4, "kernel": "wendland", "density_relax": 0.05, "dry_rule": "hydrostatic",
-            "shifting_correct": True, "surface_gradient": "corrected", "shifting_anticlump": 0.2}
+            "shifting_correct": True, "surface_gradient": "corrected", "shifting_anticlump": 0.2,
+            "shifting_dt_ref": 5e-4}
     other = parse_scenario({**base, "fluid": {**base["fluid"], **opts}}, Path("."))
     assert scenario_digest(other) != scenario_digest(sc)
     solver_cfg = wave_tank_config(other).solver_config()

@@ -68,6 +68,7 @@ def read_csv(path):
     (["--shifting-vfloor", "nan"], "error: --shifting-vfloor = nan is not allowed; allowed range [0, 10] m/s"),
     (["--shifting-anticlump", "-0.1"],
      "error: --shifting-anticlump = -0.1 is not allowed; allowed range [0, 1] (0 = off)"),
+    (["--shifting-dt-ref", "2"], "error: --shifting-dt-ref = 2.0 is not allowed; allowed range [0, 1] s (0 = off)"),
     (["--kernel", "quintic"], "error: --kernel = 'quintic' is not allowed; allowed: cubic, wendland"),
     (["--dry-rule", "wet"], "error: --dry-rule = 'wet' is not allowed; allowed: full, hydrostatic"),
     (["--density-relax", "0.6"], "error: --density-relax = 0.6 is not allowed; allowed range [0, 0.5] (0 = off)"),
@@ -100,18 +101,19 @@ def test_help_documents_every_option():
 def test_scheme_options_reach_the_solver(tmp_path):
     cfg = fixed_wall.make_config(args_for(["--gradient", "mps", "--shifting", "1", "--shifting-near-surface",
                                            "--shifting-vfloor", "0.5", "--shifting-correct",
-                                           "--surface-gradient", "corrected", "--shifting-anticlump", "0.2"],
+                                           "--surface-gradient", "corrected", "--shifting-anticlump", "0.2",
+                                           "--shifting-dt-ref", "5e-4"],
                                           tmp_path))
     sc = cfg.solver_config()
-    assert sc.shifting_anticlump == 0.2
+    assert (sc.shifting_anticlump, sc.shifting_dt_ref) == (0.2, 5e-4)
     assert (sc.gradient, sc.shifting, sc.shifting_near_surface, sc.shifting_vfloor, sc.shifting_correct) == (
         "mps", 1.0, True, 0.5, True)
     assert sc.surface_gradient == "corrected"
     sc = fixed_wall.make_config(args_for([], tmp_path)).solver_config()  # defaults: Eq. 2, A = 2, no floor
     assert (sc.gradient, sc.shifting, sc.shifting_near_surface, sc.shifting_vfloor, sc.shifting_correct) == (
         "symmetric", 2.0, False, 0.0, False)
-    assert (sc.kernel, sc.density_relax, sc.h_ratio, sc.dry_rule, sc.surface_gradient, sc.shifting_anticlump) == (
-        "cubic", 0.0, 1.2, "full", "same", 0.0)
+    assert (sc.kernel, sc.density_relax, sc.h_ratio, sc.dry_rule, sc.surface_gradient, sc.shifting_anticlump,
+            sc.shifting_dt_ref) == ("cubic", 0.0, 1.2, "full", "same", 0.0, 0.0)
     sc = fixed_wall.make_config(args_for(["--kernel", "wendland", "--h-ratio", "1.6", "--density-relax", "0.05",
                                           "--dry-rule", "hydrostatic"], tmp_path)).solver_config()
     assert (sc.kernel, sc.density_relax, sc.h_ratio, sc.dry_rule) == ("wendland", 0.05, 1.6, "hydrostatic")

@@ -83,6 +83,9 @@ def test_shifting_speed_floor_out_of_range_is_refused():
     with pytest.raises(ValueError, match=r"^shifting_anticlump = 2\.0 is not allowed; allowed: \[0, 1\] \(R of the "
                                          r"shifting's anti-clumping weight 1 \+ R \(W/W\(dr\)\)\^4; 0 turns it off\)$"):
         SolverConfig(dr=0.01, shifting_anticlump=2.0).validate()
+    with pytest.raises(ValueError, match=r"^shifting_dt_ref = -0\.001 is not allowed; allowed: \[0, 1\] s \(reference step "
+                                         r"of the shifting's dissipation, shifting_step\(\); 0 turns it off\)$"):
+        SolverConfig(dr=0.01, shifting_dt_ref=-1e-3).validate()
     with pytest.raises(ValueError, match=r"^gradient = 'mp' is not allowed; allowed: symmetric, corrected, mps$"):
         SolverConfig(dr=0.01, gradient="mp").validate()
     with pytest.raises(ValueError, match=r"^surface_gradient = 'eq2' is not allowed; allowed: same, corrected$"):

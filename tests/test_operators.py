@@ -412,3 +412,46 @@ def test_viscous_term_is_eq3_over_the_support_only():
     assert 0.3 < 1.0 - inside.sum() / nl.nbr.size < 0.7
     assert np.allclose(ax, ex, rtol=1e-12, atol=1e-12 * np.abs(ex).max())
     assert np.allclose(ay, ey, rtol=1e-12, atol=1e-12 * np.abs(ey).max())
+
+
+def _one_step_positions(dt, **cfg):
+    """Fluid positions after one solver step of a small tank set moving (a swirl and a
+    disordered lattice, so the shifting has work)."""
+    from fluid_isph.particles import FLUID
+    from fluid_isph.solver import Solver, SolverConfig
+
+    dr = 0.02
+    P = build_tank(0.6, 0.3, dr, wall_height=0.4, h_ratio=1.2)
+    f = np.flatnonzero(P.kind == FLUID)
+    k = np.arange(f.size)
+    P.x[f] += 0.15 * dr * np.sin(7.1 * k)
+    P.y[f] += 0.15 * dr * np.cos(3.7 * k)
+    P.vx[f] = 0.3 * np.sin(np.pi * P.y[f] / 0.3)
+    P.vy[f] = -0.2 * np.sin(np.pi * P.x[f] / 0.6)
+    P.p[f] = 1000.0 * 9.81 * (0.3 - P.y[f])
+    s = Solver(P, SolverConfig(dr=dr, dt=dt, h_ratio=1.2, solver="direct", **cfg))
+    s.step()
+    return P.x[f].copy(), P.y[f].copy(), dr
+
+
+def test_shifting_reference_step_scales_a_longer_steps_shift_by_the_root_of_the_ratio():
+    """shifting_dt_ref: a step up to the reference is the plain scheme bit for bit; a step four
+    times the reference shifts by sqrt(1/4) = 1/2 of the plain shift (D = A h |v| sqrt(dt dt_ref)),
+    the rest of the step unchanged."""
+    from fluid_isph.solver import shifting_step
+
+    dt = 2e-3
+    assert shifting_step(dt, 0.0) == dt and shifting_step(dt, dt) == dt and shifting_step(dt, 4 * dt) == dt
+    assert shifting_step(dt, dt / 4) == dt / 2 and shifting_step(9e-4, 1e-4) == pytest.approx(3e-4, rel=1e-15)
+    x0, y0, dr = _one_step_positions(dt, shifting=0.0)
+    x1, y1, _ = _one_step_positions(dt)
+    x2, y2, _ = _one_step_positions(dt, shifting_dt_ref=dt / 4)
+    x3, y3, _ = _one_step_positions(dt, shifting_dt_ref=2 * dt)
+    assert np.array_equal(x3, x1) and np.array_equal(y3, y1)
+    sx, sy = x1 - x0, y1 - y0
+    size = np.hypot(sx, sy)
+    moved = (size > 1e-4 * dr) & (size < 0.099 * dr)  # shifted, and not at the 0.1 dr cap
+    assert moved.sum() > 50
+    assert np.allclose(x2[moved] - x0[moved], 0.5 * sx[moved], rtol=0, atol=1e-12 * dr)
+    assert np.allclose(y2[moved] - y0[moved], 0.5 * sy[moved], rtol=0, atol=1e-12 * dr)
+    assert np.abs(x2 - x0).max() > 1e-4 * dr

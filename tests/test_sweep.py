@@ -142,7 +142,8 @@ colour = "red"
         "[sweep] unknown key 'colour'; allowed keys: scenario, out, set",
         "[sweep.set] 'fluid.dtt' is not a scenario key: [fluid] has no key 'dtt'; its keys are: model, dr, dt, "
         "h_ratio, solver, tol, laplacian, gradient, shifting, shifting_near_surface, shifting_vfloor, "
-        "surface_offset, kernel, density_relax, dry_rule, shifting_correct, surface_gradient, shifting_anticlump, surrogate"]
+        "surface_offset, kernel, density_relax, dry_rule, shifting_correct, surface_gradient, shifting_anticlump, "
+        "shifting_dt_ref, surrogate"]
     sweep.write_text(sweep.read_text().replace('colour = "red"\n', "").replace('"fluid.dtt"', '"fluid.dt"'))
     with pytest.raises(SweepError) as e:
         load_sweep(sweep)

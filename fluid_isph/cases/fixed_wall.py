@@ -102,6 +102,9 @@ def parser():
     ap.add_argument("--shifting-anticlump", type=float, default=0.0, metavar="R",
                     help="anti-clumping weight 1 + R (W/W(dr))^4 in the shifting's concentration gradient (Lind et al. "
                     "2012), R in [0, 1]; 0 = off (default 0)")
+    ap.add_argument("--shifting-dt-ref", type=float, default=0.0, metavar="SECONDS",
+                    help="reference step of the shifting: a longer step shifts by sqrt(dt_ref/dt) of D = A h |v| dt, so "
+                    "its shifting dissipates per unit time as at dt_ref (for --dt auto), in [0, 1] s; 0 = off (default 0)")
     ap.add_argument("--kernel", default="cubic", help=f"smoothing kernel: {', '.join(KERNELS)} (default cubic, the paper's)")
     ap.add_argument("--density-relax", type=float, default=0.0, metavar="ALPHA",
                     help="relax the particle number density below the surface layer by the fraction ALPHA of its "
@@ -163,6 +166,9 @@ def make_config(args):
     if not (0.0 <= args.shifting_anticlump <= 1.0):
         raise ValueError(f"--shifting-anticlump = {args.shifting_anticlump!r} is not allowed; allowed range [0, 1] "
                          "(0 = off)")
+    if not (0.0 <= args.shifting_dt_ref <= 1.0):
+        raise ValueError(f"--shifting-dt-ref = {args.shifting_dt_ref!r} is not allowed; allowed range [0, 1] s "
+                         "(0 = off)")
     if args.kernel not in KERNELS:
         raise ValueError(f"--kernel = {args.kernel!r} is not allowed; allowed: {', '.join(KERNELS)}")
     if args.dry_rule not in DRY_RULES:
@@ -189,7 +195,7 @@ def make_config(args):
         h_ratio=args.h_ratio, solver=args.solver, tol=args.tol, laplacian=args.laplacian, gauges=gauges,
         gradient=args.gradient, surface_gradient=args.surface_gradient, shifting=args.shifting,
         shifting_near_surface=args.shifting_near_surface,
-        shifting_correct=args.shifting_correct,
+        shifting_correct=args.shifting_correct, shifting_dt_ref=args.shifting_dt_ref,
         shifting_vfloor=args.shifting_vfloor, shifting_anticlump=args.shifting_anticlump, kernel=args.kernel,
         density_relax=args.density_relax,
         dry_rule=args.dry_rule,
