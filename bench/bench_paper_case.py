@@ -5,7 +5,7 @@
 Prints the wall time, the per-step median and the run's total of each phase (and the time outside
 the solver's timers), the 90th/99th percentile of the per-step cost, steps, max runup R/h and max force ratio
 (t > 0.3 s) with their times, the force maximum smoothed over 0.02 s (the validation's peak rule), the PPE residual reached (median and max), AMG setups and wall-guard
-corrections. ``--dt auto`` is the case command's: each step 0.25 h / max |v|, capped at the static
+corrections, neighbour lists built. ``--dt auto`` is the case command's: each step 0.25 h / max |v|, capped at the static
 CFL step 0.25 h / sqrt(g (h + H)) (or ``--dt-max``). key=value pairs override WaveTankConfig fields
 (e.g. ``h_ratio=1.3 shifting_near_surface=1 density_relax=0.05``).
 """
@@ -90,7 +90,7 @@ def main():
           f"max F* {best['F'][0]:.4f} at t = {best['F'][1]:.4f} s; max F* smoothed over 0.02 s "
           f"{best['Fs'][0]:.4f} at t = {best['Fs'][1]:.4f} s")
     print(f"PPE relative residual median {statistics.median(res):.2e}, max {max(res):.2e}; "
-          f"AMG setups {tank.solver.pressure.n_setups}; wall-guard corrections {tank.solver.guard_hits}; "
+          f"AMG setups {tank.solver.pressure.n_setups}; neighbour lists built {tank.solver.n_neighbour_builds}; wall-guard corrections {tank.solver.guard_hits}; "
           f"mean dt {a.t_end / n:.3e} s")
 
 

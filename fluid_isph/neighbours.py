@@ -1,8 +1,9 @@
 """Cell-linked-list neighbour search (numba), producing CSR-style neighbour arrays.
 
-One list is built per time step with a search radius ``2h + skin``; the skin keeps it
-valid at the predictor positions r* (Eq. 8) so every operator of the step shares it.
-Kernel values vanish beyond 2h, so the extra pairs only cost a little arithmetic.
+A list is built with a search radius ``2h + skin``. The skin keeps it valid while particles
+move: every operator of a step shares it, and the solver keeps it over the next steps until some
+particle has moved half the skin since the build (:meth:`NeighbourList.valid_for`). Kernel
+values vanish beyond 2h, so the extra pairs only cost a little arithmetic.
 """
 import numba as nb
 import numpy as np

@@ -1,7 +1,8 @@
 """Projection ISPH solver (Lee et al. 2008 as used by Liang et al. 2017), Eqs. 7-12.
 
 One step, n -> n+1:
-  1. neighbour list at r^n (radius 2h + skin), shared by every operator of the step;
+  1. neighbour list (radius 2h + skin), shared by every operator of the step and kept over the
+     following steps while no particle has moved skin/2 since it was built (a Verlet list);
   2. predictor, Eqs. 7-8: v* = v^n + (nu lap v^n + g) dt, r* = r^n + v* dt;
   3. moving wall sets go to their t^{n+1} position and velocity;
   4. free surface from the position divergence at r* (Eq. 13, threshold 1.5);
@@ -266,6 +267,8 @@ class Solver:
         self.last = {}
         self.is_surface = np.zeros(particles.n, bool)
         self._support = None  # the last step's pairs inside the kernel support (wall force)
+        self.neighbours = None  # the neighbour list, kept while it holds every pair within 2h
+        self.n_neighbour_builds = 0
         self.guard_hits = 0
         self.surface_corrected = 0
 
@@ -296,6 +299,17 @@ class Solver:
         vmax = float(np.sqrt((self.P.vx[fr] ** 2 + self.P.vy[fr] ** 2).max())) if self.cfg.adaptive else 0.0
         return self.cfg.step_size(vmax)
 
+    def _neighbour_list(self):
+        """The kept neighbour list if it still holds every pair within 2h at the current
+        positions, else a new one. Rebuilding every step cost about a tenth of the step
+        (docs/benchmarks.md, session 23); at dt = 5e-4 a list lasts about three steps."""
+        P, h = self.P, self.cfg.h
+        nl = self.neighbours
+        if nl is None or not nl.valid_for(P.x, P.y, 2.0 * h):
+            nl = self.neighbours = NeighbourList(P.x, P.y, (2.0 + self.cfg.skin) * h)
+            self.n_neighbour_builds += 1
+        return nl
+
     def step(self, dt=None):
         """Advance one step of size ``dt`` (default :meth:`next_dt`)."""
         cfg, P = self.cfg, self.P
@@ -306,7 +320,7 @@ class Solver:
         tm = self.timers
         t0 = time.perf_counter()
 
-        nl = NeighbourList(P.x, P.y, (2.0 + cfg.skin) * h)
+        nl = self._neighbour_list()
         t1 = time.perf_counter()
         tm["neighbours"] += t1 - t0
 
@@ -316,8 +330,7 @@ class Solver:
         t2 = time.perf_counter()
         tm["operators"] += t2 - t1
 
-        if not nl.valid_for(P.x, P.y, 2.0 * h):
-            nl = NeighbourList(P.x, P.y, (2.0 + cfg.skin) * h)
+        nl = self._neighbour_list()  # the walls have moved
         t3 = time.perf_counter()
         tm["neighbours"] += t3 - t2
 

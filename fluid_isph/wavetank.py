@@ -153,6 +153,7 @@ class TankState:
     pressure_cache: object
     motions: dict
     is_surface: np.ndarray
+    neighbours: object = None  # the solver's kept neighbour list: its pair order sets the sums' order
 
 
 class WaveTank:
@@ -249,7 +250,7 @@ class WaveTank:
             arrays={k: getattr(P, k).copy() for k in ("x", "y", "vx", "vy", "p")},
             t=s.t, n_step=s.n_step, dt=s.dt, pressure_cache=s.pressure.cache,
             motions={k: (m.disp.copy(), m.vel.copy()) for k, m in s.motions.items()},
-            is_surface=s.is_surface.copy(),
+            is_surface=s.is_surface.copy(), neighbours=s.neighbours,
         )
 
     def restore(self, st: TankState):
@@ -261,6 +262,7 @@ class WaveTank:
         for k, (d, v) in st.motions.items():
             s.motions[k].disp, s.motions[k].vel = d.copy(), v.copy()
         s.is_surface = st.is_surface.copy()
+        s.neighbours = st.neighbours
         s._support = None
 
     def write_vtk(self, path):

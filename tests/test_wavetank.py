@@ -118,3 +118,20 @@ def test_default_walls_stand_four_wave_heights_above_still_water(eps):
     for name in ("paddle", "seawall"):
         top = P.y[P.members(name)].max() + 0.5 * dr
         assert d * (1 + 4 * eps) + 4 * dr <= top + 1e-12 < d * (1 + 4 * eps) + 5 * dr, (name, top)
+
+
+def test_rollback_is_bit_identical_across_neighbour_rebuilds():
+    # the kept neighbour list belongs to the state: its pair order is the order of every sum
+    tank = WaveTank(WaveTankConfig(**{**COARSE, "H_over_h": 0.5, "t_end": 1.0}))
+    s = tank.solver
+    for _ in range(600):  # the wave is under way: particles change cells
+        tank.step(0.0, 0.0)
+    state = tank.checkpoint()
+    builds = s.n_neighbour_builds
+    first = [tank.step(0.0, 0.0)["force"] for _ in range(20)]
+    x1, vx1, p1 = tank.P.x.copy(), tank.P.vx.copy(), tank.P.p.copy()
+    assert s.n_neighbour_builds > builds  # the list the restore has to undo
+    tank.restore(state)
+    again = [tank.step(0.0, 0.0)["force"] for _ in range(20)]
+    assert first == again
+    assert np.array_equal(tank.P.x, x1) and np.array_equal(tank.P.vx, vx1) and np.array_equal(tank.P.p, p1)
