@@ -17,7 +17,9 @@ step rules give "the same maxima within 1 %". This script runs ``python -m fluid
 - max F* smoothed over 0.02 s (the validation's peak rule) and raw (t > 0.3 s);
 - wall time and steps.
 
-Group lines give the mean, the sample standard deviation and the standard error of the mean; the
+Group lines give the mean, the sample standard deviation and the standard error of the mean over the
+runs that finished (and, with ``--count-stopped-after T``, the runs that stopped on a fault after
+t = T, e.g. particles lost at the paddle long after the maxima); the
 comparison line gives (mean_auto - mean_fixed) / mean_fixed with its standard error from both
 groups' (``sqrt(se_a^2 + se_f^2) / mean_fixed``). ``--jobs`` runs that many cases side by side,
 each with one numba thread (on the 2-core machine two single-threaded runs finish sooner than two
@@ -66,7 +68,7 @@ def one_run(job):
     late = t > fixed_wall.SETTLE_TIME
     fs, tfs = smoothed_max(t, f, window=fixed_wall.SMOOTH_WINDOW, t_min=fixed_wall.SETTLE_TIME)
     Rs, tRs = smoothed_max(t, R, window=fixed_wall.SMOOTH_WINDOW, t_min=fixed_wall.SETTLE_TIME)
-    return {"kind": kind, "step": step, "code": code, "steps": len(rows), "wall": wall,
+    return {"kind": kind, "step": step, "code": code, "steps": len(rows), "wall": wall, "t_stop": float(t[-1]),
             "R": float(R.max()), "tR": float(t[np.argmax(R)]), "R_s": Rs, "F_s": fs, "tF_s": tfs,
             "F_raw": float(f[late].max()) if late.any() else float("nan")}
 
@@ -106,6 +108,9 @@ def main(argv=None):
     ap.add_argument("--jobs", type=int, default=2, help="runs side by side, one numba thread each (default 2)")
     ap.add_argument("--case-options", default="", help="extra options of the case command for every run")
     ap.add_argument("--out", type=Path, default=Path("runs/dt_ensemble"), help="run folders (default runs/dt_ensemble)")
+    ap.add_argument("--count-stopped-after", type=float, default=None, metavar="T",
+                    help="count a run that stopped on a fault (exit 2) in its group's statistics if it got past "
+                    "t = T s, with its maxima up to the stop (for faults after the maxima); default: never")
     a = ap.parse_args(argv)
 
     def steps(text, name):
@@ -121,6 +126,10 @@ def main(argv=None):
     fixed, caps = steps(a.fixed, "fixed"), steps(a.caps, "caps")
     if not fixed and not caps:
         raise SystemExit("error: --fixed and --caps are both empty; give at least one step")
+    if a.count_stopped_after is not None and not (math.isfinite(a.count_stopped_after)
+                                                 and 0.0 < a.count_stopped_after <= a.t_end):
+        raise SystemExit(f"error: --count-stopped-after = {a.count_stopped_after!r} is not allowed; allowed: "
+                         f"(0, --t-end = {a.t_end:g}] s")
     if a.jobs < 1:
         raise SystemExit(f"error: --jobs = {a.jobs} is not allowed; allowed: >= 1")
     options = shlex.split(a.case_options)
@@ -153,7 +162,18 @@ def main(argv=None):
             continue
         print(f"| {name} | {r['code']} | {r['steps']} | {r['wall']:.0f} | {r['R']:.4f} ({r['tR']:.3f} s) | "
               f"{r['R_s']:.4f} | {r['F_s']:.4f} | {r['F_raw']:.4f} |")
-    groups = {k: [r for r in res if r["kind"] == k and r.get("code") == 0 and "R" in r] for k in ("fixed", "auto")}
+    def counted(r):
+        if "R" not in r:
+            return False
+        if r["code"] == 0:
+            return True
+        return r["code"] == 2 and a.count_stopped_after is not None and r["t_stop"] >= a.count_stopped_after
+
+    groups = {k: [r for r in res if r["kind"] == k and counted(r)] for k in ("fixed", "auto")}
+    for r in res:
+        if "R" in r and r["code"] != 0:
+            print(f"{_name(r['kind'], r['step'])}: stopped at t = {r['t_stop']:.3f} s (exit {r['code']}); "
+                  + ("counted, with its maxima up to the stop" if counted(r) else "not counted"))
     keys = [("R", "max R/h"), ("R_s", "max R/h smoothed"), ("F_s", "max F* smoothed"), ("F_raw", "max F* raw")]
     print()
     for k, rows in groups.items():
