@@ -275,9 +275,20 @@ class PressureSolver:
         self.n_setups += 1
         return amg.build_hierarchy(m)
 
+    def rebuild_due(self, n):
+        """True if the next solve of a system of n unknowns builds a new AMG hierarchy (always
+        False for the other solvers, which keep nothing): the moment the caller may renumber
+        the unknowns, as the hierarchy is tied to their order."""
+        if self.name != "amg":
+            return False
+        if self.cache is None:
+            return True
+        hier, _, age, due = self.cache
+        return due or hier.n[0] != n or age >= self.max_age
+
     def _amg(self, m, b, x0, split=None):
-        hier, its0, age, due = self.cache if self.cache is not None else (None, 0, 0, True)
-        fresh = due or hier.n[0] != m.shape[0] or age >= self.max_age
+        fresh = self.rebuild_due(m.shape[0])
+        hier, its0, age, _ = self.cache if not fresh else (None, 0, 0, True)
         if fresh:
             hier, age = self._build(m), 0
         x, its, res = amg.bicgstab_amg(m, b, x0, hier, self.tol, self.maxiter, split)

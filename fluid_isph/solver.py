@@ -269,6 +269,7 @@ class Solver:
         self._support = None  # the last step's pairs inside the kernel support (wall force)
         self.neighbours = None  # the neighbour list, kept while it holds every pair within 2h
         self.n_neighbour_builds = 0
+        self.ppe_order = None  # the PPE unknowns' order, tied to the pressure solver's hierarchy
         self.guard_hits = 0
         self.surface_corrected = 0
 
@@ -309,6 +310,19 @@ class Solver:
             nl = self.neighbours = NeighbourList(P.x, P.y, (2.0 + self.cfg.skin) * h)
             self.n_neighbour_builds += 1
         return nl
+
+    def _ppe_order(self, n_unknowns):
+        """The fluid rows in the order of the PPE's unknowns: sorted by x each time the AMG
+        hierarchy is built, kept while it lives. The rows' particle order scrambles as the fluid
+        moves; a band of columns, with each Gauss-Seidel block a contiguous stretch of the tank,
+        made the solve a quarter faster from the 2.5 s state of the paper case
+        (docs/benchmarks.md, session 23). Other solvers keep the particle order."""
+        fr = self.fluid_rows
+        if self.pressure.name != "amg":
+            return fr
+        if self.ppe_order is None or self.pressure.rebuild_due(n_unknowns):
+            self.ppe_order = fr[np.argsort(self.P.x[fr], kind="stable")]
+        return self.ppe_order
 
     def step(self, dt=None):
         """Advance one step of size ``dt`` (default :meth:`next_dt`)."""
@@ -367,6 +381,9 @@ class Solver:
         t4 = time.perf_counter()
         tm["operators"] += t4 - t3
 
+        # the unknowns in the kept order (:meth:`_ppe_order`), which only a new hierarchy may change
+        order = self._ppe_order(unknown.size)
+        unknown = order if unknown.size == fr.size else order[~surf[order]]
         uidx = np.full(P.n, -1, np.int64)
         uidx[unknown] = np.arange(unknown.size)
         indptr, indices, data, b, split = ppe.assemble(st, nb, a, w, P.kind, uidx, unknown, sw, cw, src, diag0)

@@ -154,6 +154,7 @@ class TankState:
     motions: dict
     is_surface: np.ndarray
     neighbours: object = None  # the solver's kept neighbour list: its pair order sets the sums' order
+    ppe_order: object = None  # the PPE unknowns' order, which the pressure cache's hierarchy belongs to
 
 
 class WaveTank:
@@ -250,7 +251,7 @@ class WaveTank:
             arrays={k: getattr(P, k).copy() for k in ("x", "y", "vx", "vy", "p")},
             t=s.t, n_step=s.n_step, dt=s.dt, pressure_cache=s.pressure.cache,
             motions={k: (m.disp.copy(), m.vel.copy()) for k, m in s.motions.items()},
-            is_surface=s.is_surface.copy(), neighbours=s.neighbours,
+            is_surface=s.is_surface.copy(), neighbours=s.neighbours, ppe_order=s.ppe_order,
         )
 
     def restore(self, st: TankState):
@@ -263,6 +264,7 @@ class WaveTank:
             s.motions[k].disp, s.motions[k].vel = d.copy(), v.copy()
         s.is_surface = st.is_surface.copy()
         s.neighbours = st.neighbours
+        s.ppe_order = st.ppe_order
         s._support = None
 
     def write_vtk(self, path):

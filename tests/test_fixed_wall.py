@@ -247,23 +247,32 @@ def test_coarse_runup_within_ten_percent_of_su_mirie(tmp_path):
     assert abs(t[k] - crest) < 0.3, (t[k], crest)
 
 
-def test_rayleigh_paddle_wave_runs_up_higher_than_gorings(tmp_path):
+def test_rayleigh_paddle_wave_keeps_more_height_and_loads_the_wall_more_than_gorings(tmp_path):
     """The Rayleigh-based law (Guizien & Barthelemy 2002) pushes sqrt(1 + H/h) times Goring's volume,
     the excess volume of Rayleigh's wave, whose width is nearer the exact solitary wave's than the
-    first-order Boussinesq wave's. So its wave loses less height while it forms, and it runs up
-    higher: H/h = 0.3 at dr = 0.02, default scheme, adaptive step, R/h 0.5803 against Goring's
-    0.5298 (+9.5 %). Each maximum comes when its own paddle's crest reaches the wall (Rayleigh's
-    later: its longer wave starts further back). docs/validation.md, session 20."""
-    R, t_max = {}, {}
+    first-order Boussinesq wave's. So its wave loses less height while it travels, and it loads the
+    wall more: H/h = 0.3 at dr = 0.02, default scheme, adaptive step. Over nine caps of the step
+    (the default and eight nudged ones, docs/validation.md, session 23) its crest at 1.5 m is
+    0.805-0.807 H against 0.791-0.795 H and its force maximum smoothed over 0.02 s 2.3-3.2 % higher,
+    in every run. Its runup maximum is 2.2 % higher on average (standard error 2.2 points), single
+    pairs ranging from -9 to +12.5 %, so a single pair cannot test it. Each maximum comes when its own paddle's crest reaches the wall
+    (Rayleigh's later: its longer wave starts further back)."""
+    from fluid_isph.diagnostics import smoothed_max
+
+    crest, force, t_max = {}, {}, {}
     for kind in ("goring", "rayleigh"):
         code, tank, rows = fixed_wall.run(args_for(["--H-over-h", "0.3", "--dr", DR, "--dt", "auto", "--t-end", "3.0",
-                                                    "--gauges", "none", "--paddle", kind], tmp_path / kind))
+                                                    "--paddle", kind], tmp_path / kind))
         assert code == 0
+        t = np.array([r["t"] for r in rows])
+        crest[kind] = max(r["eta_x1.50"] for r in rows if r["t"] < 2.2) / (0.3 * 0.2)
+        force[kind] = smoothed_max(t, np.array([r["force_ratio"] for r in rows]))[0]
         k = int(np.argmax([r["runup_over_h"] for r in rows]))
-        R[kind], t_max[kind] = rows[k]["runup_over_h"], rows[k]["t"]
-        crest = make_paddle(kind, 0.3 * 0.2, 0.2).crest_arrival_time(tank.seawall_x0)
-        assert abs(t_max[kind] - crest) < 0.3, (kind, t_max[kind], crest)
-    assert R["rayleigh"] > 1.05 * R["goring"], R
+        t_max[kind] = rows[k]["t"]
+        arrival = make_paddle(kind, 0.3 * 0.2, 0.2).crest_arrival_time(tank.seawall_x0)
+        assert abs(t_max[kind] - arrival) < 0.3, (kind, t_max[kind], arrival)
+    assert crest["rayleigh"] > 1.005 * crest["goring"], crest
+    assert force["rayleigh"] > 1.015 * force["goring"], force
     assert t_max["rayleigh"] > t_max["goring"], t_max
 
 

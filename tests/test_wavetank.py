@@ -120,18 +120,49 @@ def test_default_walls_stand_four_wave_heights_above_still_water(eps):
         assert d * (1 + 4 * eps) + 4 * dr <= top + 1e-12 < d * (1 + 4 * eps) + 5 * dr, (name, top)
 
 
-def test_rollback_is_bit_identical_across_neighbour_rebuilds():
-    # the kept neighbour list belongs to the state: its pair order is the order of every sum
+def test_rollback_is_bit_identical_across_neighbour_and_hierarchy_rebuilds():
+    # the kept neighbour list and the PPE unknowns' order belong to the state: they order the sums
     tank = WaveTank(WaveTankConfig(**{**COARSE, "H_over_h": 0.5, "t_end": 1.0}))
     s = tank.solver
+    s.pressure.max_age = 8  # a new hierarchy, and with it a new unknown order, within the 20 steps
     for _ in range(600):  # the wave is under way: particles change cells
         tank.step(0.0, 0.0)
+    while s.pressure.rebuild_due(s.fluid_rows.size) or s.pressure.cache[2] + 1 >= s.pressure.max_age:
+        tank.step(0.0, 0.0)  # checkpoint a hierarchy in mid-life: the restore must bring its order back
     state = tank.checkpoint()
-    builds = s.n_neighbour_builds
+    builds, setups = s.n_neighbour_builds, s.pressure.n_setups
     first = [tank.step(0.0, 0.0)["force"] for _ in range(20)]
     x1, vx1, p1 = tank.P.x.copy(), tank.P.vx.copy(), tank.P.p.copy()
-    assert s.n_neighbour_builds > builds  # the list the restore has to undo
+    assert s.n_neighbour_builds > builds and s.pressure.n_setups > setups  # what the restore has to undo
     tank.restore(state)
     again = [tank.step(0.0, 0.0)["force"] for _ in range(20)]
     assert first == again
     assert np.array_equal(tank.P.x, x1) and np.array_equal(tank.P.vx, vx1) and np.array_equal(tank.P.p, p1)
+
+
+def test_ppe_unknowns_are_renumbered_by_x_with_each_new_hierarchy_only():
+    tank = WaveTank(WaveTankConfig(**{**COARSE, "H_over_h": 0.5, "t_end": 1.0}))
+    s = tank.solver
+    s.pressure.max_age = 25
+    seen = []
+    spy_of = s._ppe_order
+
+    def spy(n):
+        due = s.pressure.rebuild_due(n)
+        o = spy_of(n)
+        seen.append((o, due, s.P.x[o].copy()))
+        return o
+
+    s._ppe_order = spy
+    for _ in range(120):
+        tank.step(0.0, 0.0)
+    fr = np.sort(s.fluid_rows)
+    assert sum(due for _, due, _ in seen) >= 4
+    for k, (o, due, x) in enumerate(seen):
+        assert np.array_equal(np.sort(o), fr)  # a permutation of the fluid rows
+        if due:
+            assert (np.diff(x) >= 0).all()  # sorted by x when the hierarchy is built
+        else:
+            assert o is seen[k - 1][0]  # kept while the hierarchy lives
+    # the order in force has drifted from x order since its build: the renumbering is not per step
+    assert not (np.diff(seen[-1][2]) >= 0).all() or seen[-1][1]
