@@ -48,9 +48,10 @@ def capture(dr, t_capture, count):
     ps = tank.solver.pressure
     real, got = ps.solve, []
 
-    def grab(m, b, x0):
-        got.append((m.copy(), b.copy(), np.array(x0, copy=True)))
-        return real(m, b, x0)
+    def grab(m, b, x0, split=None):
+        # the solver passes an AssembledMatrix and the rows' split (the AMG layout)
+        got.append((m.tocsr(copy=True), b.copy(), np.array(x0, copy=True)))
+        return real(m, b, x0, split)
 
     while tank.t < t_capture:
         tank.step(0.0, 0.0)

@@ -54,9 +54,10 @@ def capture_systems(dr, dt, settle, lag, h_ratio):
     got = []
     real = s.pressure.solve
 
-    def grab(m, b, x0):
-        got.append((m.copy(), b.copy(), np.array(x0, copy=True)))
-        return real(m, b, x0)
+    def grab(m, b, x0, split=None):
+        # the solver passes an AssembledMatrix and the rows' split (the AMG layout)
+        got.append((m.tocsr(copy=True), b.copy(), np.array(x0, copy=True)))
+        return real(m, b, x0, split)
 
     s.pressure.solve = grab  # instance attribute only; class untouched
     s.step()

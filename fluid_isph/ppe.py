@@ -309,6 +309,8 @@ class PressureSolver:
             self.last_residual = 0.0
             return np.zeros_like(b)
         res = None
+        if self.name != "amg":
+            m = m.tocsr()  # the scipy solvers take the matrix itself
         if self.name == "direct":
             x, its = spla.splu(m.tocsc(), permc_spec="COLAMD").solve(b), 0
         elif self.name == "amg":
@@ -333,6 +335,28 @@ class PressureSolver:
         return x
 
 
+class AssembledMatrix:
+    """The assembled PPE matrix as its CSR arrays (one entry per column, :func:`assemble`), with
+    the scipy matrix made only when asked for (:meth:`tocsr`). scipy's constructor scans every
+    index (0.18 ms a step at 7825 unknowns, docs/benchmarks.md, session 23); the AMG solve reads
+    the arrays, and only a hierarchy build and the scipy solvers need the matrix."""
+
+    __slots__ = ("indptr", "indices", "data", "shape", "_csr")
+
+    def __init__(self, indptr, indices, data, n):
+        self.indptr, self.indices, self.data = indptr, indices, data
+        self.shape = (n, n)
+        self._csr = None
+
+    def tocsr(self, copy=False):
+        if self._csr is None:
+            self._csr = sp.csr_matrix((self.data, self.indices, self.indptr), shape=self.shape)
+        return self._csr.copy() if copy else self._csr
+
+    def __matmul__(self, x):
+        return self.tocsr() @ x
+
+
 def build_matrix(indptr, indices, data, n):
-    """CSR matrix of the assembled arrays (one entry per column, :func:`assemble`)."""
-    return sp.csr_matrix((data, indices, indptr), shape=(n, n))
+    """The assembled arrays as an :class:`AssembledMatrix` (the scipy CSR matrix on demand)."""
+    return AssembledMatrix(indptr, indices, data, n)

@@ -111,6 +111,17 @@ def test_assembly_merges_wall_duplicates_into_one_entry_per_column(monkeypatch):
     scale = np.abs(ref.data).max()
     assert np.abs((m - ref).toarray()).max() <= 1e-13 * scale
     assert np.array_equal(b, bref)
+    # the solver's form of the same arrays: the AMG solve reads them as they are, the scipy matrix
+    # is made only on demand, and both give the scipy matrix's results bit for bit
+    lazy = ppe.build_matrix(indptr, indices, data, n)
+    assert lazy._csr is None
+    via_arrays = amg.bicgstab_amg(lazy, b, np.zeros(n), hier, 1e-10, split=split_asm)
+    assert lazy._csr is None and all(np.array_equal(u, v) for u, v in zip(found, via_arrays))
+    assert (lazy.tocsr() != m).nnz == 0 and lazy.tocsr() is lazy.tocsr() and lazy.tocsr(copy=True) is not lazy.tocsr()
+    for name in ("direct", "bicgstab"):
+        x_lazy = ppe.PressureSolver(name, tol=1e-10).solve(ppe.build_matrix(indptr, indices, data, n), b, np.zeros(n))
+        x_sp = ppe.PressureSolver(name, tol=1e-10).solve(m, b, np.zeros(n))
+        assert np.array_equal(x_lazy, x_sp), name
 
 
 @pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two threads to split the rows")

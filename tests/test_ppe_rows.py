@@ -14,7 +14,7 @@ def _one_step(dr=0.02, solver="direct"):
     real = s.pressure.solve
 
     def grab(m, b, x0, split=None):
-        got.append((m.copy(), b.copy()))
+        got.append((m.tocsr(copy=True), b.copy()))  # the solver passes an AssembledMatrix
         return real(m, b, x0, split)
 
     s.pressure.solve = grab
