@@ -303,7 +303,7 @@ class Solver:
     def _neighbour_list(self):
         """The kept neighbour list if it still holds every pair within 2h at the current
         positions, else a new one. Rebuilding every step cost about a tenth of the step
-        (docs/benchmarks.md, session 23); at dt = 5e-4 a list lasts about three steps."""
+        (docs/benchmarks.md, session 23); at dt = 5e-4 a list lasts about five steps."""
         P, h = self.P, self.cfg.h
         nl = self.neighbours
         if nl is None or not nl.valid_for(P.x, P.y, 2.0 * h):
