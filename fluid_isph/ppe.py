@@ -353,9 +353,6 @@ class AssembledMatrix:
             self._csr = sp.csr_matrix((self.data, self.indices, self.indptr), shape=self.shape)
         return self._csr.copy() if copy else self._csr
 
-    def __matmul__(self, x):
-        return self.tocsr() @ x
-
 
 def build_matrix(indptr, indices, data, n):
     """The assembled arrays as an :class:`AssembledMatrix` (the scipy CSR matrix on demand)."""

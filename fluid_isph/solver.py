@@ -369,9 +369,6 @@ class Solver:
             # spoilt the AMG hierarchy that the next steps reuse (docs/benchmarks.md, session 7)
             scale = SURFACE_ROW_SCALE / (delta if delta > 0 else cfg.dr) ** 2
             ops.surface_weights(P.x, P.y, P.vol, st, nb, gx, gy, f, srows, delta, a, diag0, scale)
-            unknown = fr
-        else:
-            unknown = inner
         src = rho * div_v / dt
         near = ops.near_surface(surf, nl.start, nl.nbr, fr) if (cfg.gradient == "mps" or cfg.shifting_near_surface
                                                       or cfg.density_relax > 0.0) else None
@@ -381,9 +378,11 @@ class Solver:
         t4 = time.perf_counter()
         tm["operators"] += t4 - t3
 
-        # the unknowns in the kept order (:meth:`_ppe_order`), which only a new hierarchy may change
-        order = self._ppe_order(unknown.size)
-        unknown = order if unknown.size == fr.size else order[~surf[order]]
+        # the unknowns, in the kept order (:meth:`_ppe_order`) that only a new hierarchy may change:
+        # every fluid row with the offset condition, the rows below the surface with Dirichlet's
+        offset = cfg.surface_bc == "offset"
+        order = self._ppe_order(fr.size if offset else inner.size)
+        unknown = order if offset else order[~surf[order]]
         uidx = np.full(P.n, -1, np.int64)
         uidx[unknown] = np.arange(unknown.size)
         indptr, indices, data, b, split = ppe.assemble(st, nb, a, w, P.kind, uidx, unknown, sw, cw, src, diag0)
