@@ -391,19 +391,30 @@ def _dot(a, b):
 
 
 @nb.njit(cache=True)
+def _relative_residual(p0, i0, d0, x, b, r, nb_):
+    """||b - A x|| / ||b|| (nb_ = ||b||), the residual left in r."""
+    _residual(p0, i0, d0, x, b, r)
+    return np.sqrt(_dot(r, r)) / nb_
+
+
+@nb.njit(cache=True)
+def _cycle_workspace(p0, i0, n, n_levels, voff, cross_coarse):
+    """The V-cycle's level vectors (x, b, r over all levels; the sweep's copy of x) and its
+    cross-block row flags with the finest level's for this matrix."""
+    tot = voff[n_levels]
+    cross = cross_coarse.copy()
+    if n_levels > 1:
+        _cross_rows(p0, i0, cross[voff[0]:voff[1]])
+    return np.zeros(tot), np.zeros(tot), np.zeros(tot), np.zeros(n), cross
+
+
+@nb.njit(cache=True)
 def _bicgstab(p0, i0, d0, s0, b, x0, tol, maxiter, n_levels, voff, aptr, aind, adat, apo, ano, asplit, pptr, pind,
               pdat, ppo, pno, rptr, rind, rdat, rpo, rno, cpinv, cross_coarse):
     """Right-preconditioned BiCGSTAB (van der Vorst 1992) with the V-cycle as preconditioner.
     Stops when the true residual ||b - A x|| <= tol ||b||; returns (x, iterations, relative residual)."""
     n = b.size
-    tot = voff[n_levels]
-    xs = np.zeros(tot)
-    bs = np.zeros(tot)
-    rs = np.zeros(tot)
-    xo = np.zeros(n)
-    cross = cross_coarse.copy()
-    if n_levels > 1:
-        _cross_rows(p0, i0, cross[voff[0]:voff[1]])
+    xs, bs, rs, xo, cross = _cycle_workspace(p0, i0, n, n_levels, voff, cross_coarse)
     x = x0.copy()
     r = np.empty(n)
     v = np.zeros(n)
@@ -414,8 +425,7 @@ def _bicgstab(p0, i0, d0, s0, b, x0, tol, maxiter, n_levels, voff, aptr, aind, a
     t = np.empty(n)
     nb_ = np.sqrt(_dot(b, b))
     its = 0
-    _residual(p0, i0, d0, x, b, r)
-    res = np.sqrt(_dot(r, r)) / nb_
+    res = _relative_residual(p0, i0, d0, x, b, r, nb_)
     while res > tol and its < maxiter:
         # (re)start from the true residual
         r0 = r.copy()
@@ -452,12 +462,109 @@ def _bicgstab(p0, i0, d0, s0, b, x0, tol, maxiter, n_levels, voff, aptr, aind, a
                 r[i] = s[i] - omega * t[i]
             if np.sqrt(_dot(r, r)) / nb_ <= tol:
                 break
-        _residual(p0, i0, d0, x, b, r)
-        new = np.sqrt(_dot(r, r)) / nb_
-        if new >= res and new > tol:  # stagnation: give up rather than loop
-            res = new
-            break
+        new = _relative_residual(p0, i0, d0, x, b, r, nb_)
+        stalled = new >= res and new > tol  # stagnation: give up rather than loop
         res = new
+        if stalled:
+            break
+    return x, its, res
+
+
+@nb.njit(cache=True)
+def _serial_dot(a, b):
+    """a . b in one thread, four interleaved partial sums (the Gram-Schmidt dots of one GMRES
+    iteration are too short for the threads' start-up: a parallel dot made them a third of
+    the iteration)."""
+    s0 = s1 = s2 = s3 = 0.0
+    n = a.size
+    n4 = n - n % 4
+    for i in range(0, n4, 4):
+        s0 += a[i] * b[i]
+        s1 += a[i + 1] * b[i + 1]
+        s2 += a[i + 2] * b[i + 2]
+        s3 += a[i + 3] * b[i + 3]
+    for i in range(n4, n):
+        s0 += a[i] * b[i]
+    return (s0 + s1) + (s2 + s3)
+
+
+@nb.njit(cache=True)
+def _gmres(p0, i0, d0, s0, b, x0, tol, maxiter, V, Z, n_levels, voff, aptr, aind, adat, apo, ano, asplit, pptr, pind,
+           pdat, ppo, pno, rptr, rind, rdat, rpo, rno, cpinv, cross_coarse):
+    """Right-preconditioned GMRES (Saad & Schultz 1986), restarted after Z.shape[0] iterations,
+    with the V-cycle as preconditioner and the preconditioned vectors kept (Z, as in flexible
+    GMRES), so each iteration is one V-cycle and the product A z it returns. Arnoldi by modified
+    Gram-Schmidt, the least-squares problem by Givens rotations. Stops when the true residual
+    ||b - A x|| <= tol ||b|| (checked at each restart and at the end); returns (x, iterations,
+    relative residual). V (restart + 1 rows) and Z (restart rows) are the caller's workspace."""
+    n = b.size
+    m = Z.shape[0]
+    xs, bs, rs, xo, cross = _cycle_workspace(p0, i0, n, n_levels, voff, cross_coarse)
+    x = x0.copy()
+    r = np.empty(n)
+    w = np.empty(n)
+    H = np.zeros((m + 1, m))
+    cs = np.zeros(m)
+    sn = np.zeros(m)
+    g = np.zeros(m + 1)
+    y = np.zeros(m)
+    nb_ = np.sqrt(_dot(b, b))
+    its = 0
+    res = _relative_residual(p0, i0, d0, x, b, r, nb_)
+    while res > tol and its < maxiter:
+        beta = res * nb_
+        for q in range(n):
+            V[0, q] = r[q] / beta
+        g[:] = 0.0
+        g[0] = beta
+        k = 0
+        for j in range(m):
+            its += 1
+            _vcycle(p0, i0, d0, s0, V[j], Z[j], w, n_levels, voff, aptr, aind, adat, apo, ano, asplit, pptr, pind,
+                    pdat, ppo, pno, rptr, rind, rdat, rpo, rno, cpinv, xs, bs, rs, xo, cross)
+            for i in range(j + 1):
+                vi = V[i]
+                hij = _serial_dot(w, vi)
+                H[i, j] = hij
+                for q in range(n):
+                    w[q] -= hij * vi[q]
+            hn = np.sqrt(_serial_dot(w, w))
+            H[j + 1, j] = hn
+            if hn > 0.0:
+                for q in range(n):
+                    V[j + 1, q] = w[q] / hn
+            for i in range(j):
+                t = cs[i] * H[i, j] + sn[i] * H[i + 1, j]
+                H[i + 1, j] = -sn[i] * H[i, j] + cs[i] * H[i + 1, j]
+                H[i, j] = t
+            d = np.sqrt(H[j, j] * H[j, j] + hn * hn)
+            k = j + 1
+            if d == 0.0:
+                k = j
+                break
+            cs[j] = H[j, j] / d
+            sn[j] = hn / d
+            H[j, j] = d
+            H[j + 1, j] = 0.0
+            g[j + 1] = -sn[j] * g[j]
+            g[j] = cs[j] * g[j]
+            if abs(g[j + 1]) <= tol * nb_ or hn == 0.0 or its >= maxiter:
+                break
+        for i in range(k - 1, -1, -1):
+            t = g[i]
+            for l in range(i + 1, k):
+                t -= H[i, l] * y[l]
+            y[i] = t / H[i, i]
+        for l in range(k):
+            zl = Z[l]
+            yl = y[l]
+            for q in range(n):
+                x[q] += yl * zl[q]
+        new = _relative_residual(p0, i0, d0, x, b, r, nb_)
+        stalled = new >= res and new > tol  # stagnation: give up rather than loop
+        res = new
+        if stalled:
+            break
     return x, its, res
 
 
@@ -477,6 +584,36 @@ def bicgstab_amg(m, b, x0, hier: Hierarchy, tol=1e-8, maxiter=500, split=None):
     ``split``: the caller's word that m's rows are in :func:`_row_layout`'s order, with the
     upper part of row i from slot split[i] (the PPE assembly's); otherwise a pass finds it
     (and reorders a copy where needed)."""
+    ptr, ind, dat, split = _solve_layout(m, hier, split)
+    return _bicgstab(ptr, ind, dat, split, np.asarray(b, np.float64), np.asarray(x0, np.float64), float(tol), int(maxiter),
+                     *hier.arrays())
+
+
+GMRES_RESTART = 16
+
+
+def gmres_workspace(n, restart=GMRES_RESTART):
+    """(V, Z) for :func:`gmres_amg`: restart + 1 and restart vectors of n. Kept by the caller
+    from solve to solve: fresh arrays of this size cost a page fault per 4 kB at every solve."""
+    return np.empty((restart + 1, n)), np.empty((restart, n))
+
+
+def gmres_amg(m, b, x0, hier: Hierarchy, tol=1e-8, maxiter=500, split=None, work=None):
+    """Solve m x = b from x0 by restarted GMRES right-preconditioned with a V-cycle of ``hier``
+    (one V-cycle per iteration; on the paper case's systems 9-12 against BiCGSTAB's 10-16 for
+    the same tolerance, docs/benchmarks.md, session 24). ``split`` as for :func:`bicgstab_amg`;
+    ``work``: :func:`gmres_workspace` (its row count sets the restart length). Returns
+    (x, iterations, relative residual)."""
+    ptr, ind, dat, split = _solve_layout(m, hier, split)
+    V, Z = work if work is not None else gmres_workspace(m.shape[0])
+    if V.shape[1] != m.shape[0] or V.shape[0] != Z.shape[0] + 1 or Z.shape[1] != m.shape[0]:
+        raise ValueError(f"GMRES workspace of {V.shape} and {Z.shape} does not fit {m.shape[0]} unknowns")
+    return _gmres(ptr, ind, dat, split, np.asarray(b, np.float64), np.asarray(x0, np.float64), float(tol), int(maxiter),
+                  V, Z, *hier.arrays())
+
+
+def _solve_layout(m, hier, split):
+    """m's CSR arrays in the V-cycle's row layout, and each row's first upper slot."""
     if m.shape[0] != hier.n[0]:
         raise ValueError(f"matrix size {m.shape[0]} does not match the hierarchy's {hier.n[0]}")
     ptr = _unsigned(m.indptr)
@@ -484,5 +621,4 @@ def bicgstab_amg(m, b, x0, hier: Hierarchy, tol=1e-8, maxiter=500, split=None):
         ind, dat, split = _row_layout(ptr, _unsigned(m.indices), np.asarray(m.data, np.float64))
     else:
         ind, dat, split = _unsigned(m.indices), np.asarray(m.data, np.float64), _unsigned(split)
-    return _bicgstab(ptr, ind, dat, split, np.asarray(b, np.float64), np.asarray(x0, np.float64), float(tol), int(maxiter),
-                     *hier.arrays())
+    return ptr, ind, dat, split

@@ -238,28 +238,38 @@ def wall_pressure(p, kind, start, nbr, w, sw, cw, rows):
 
 
 SOLVERS = ("direct", "bicgstab", "gmres", "amg")
+AMG_KRYLOV = ("gmres", "bicgstab")  # the amg solver's Krylov method
 
 
 class PressureSolver:
     """Sparse solve of the assembled PPE.
 
     ``direct``: SuperLU (exact to round-off). ``bicgstab``/``gmres``: Krylov with Jacobi
-    preconditioning (scipy). ``amg``: BiCGSTAB preconditioned by a classical (Ruge-Stuben)
-    AMG V-cycle, both in compiled code (:mod:`fluid_isph.amg`; pyamg builds the hierarchy).
+    preconditioning (scipy). ``amg``: restarted GMRES (``krylov = "gmres"``, one V-cycle per
+    iteration) or BiCGSTAB (``"bicgstab"``, two) right-preconditioned by a classical
+    (Ruge-Stuben) AMG V-cycle, all in compiled code (:mod:`fluid_isph.amg`; pyamg builds the
+    hierarchy).
     The hierarchy is kept from step to step: only its finest operator is the current matrix,
     the coarse levels come from the matrix of the last build. The matrix drifts slowly, so it
     stays a good preconditioner (over 40 steps of a breaking wave the iteration count rose
     from 5 to 6, docs/benchmarks.md). It is rebuilt when the number of unknowns changes, after
     ``max_age`` solves, before the next solve once the iteration count exceeds its value right
-    after the build by ``rebuild_slack``, and at once when an aged hierarchy fails to converge.
+    after the build by ``rebuild_slack`` (default 5 GMRES or 3 BiCGSTAB iterations, about six
+    V-cycles either way), and at once when an aged hierarchy fails to converge.
     All Krylov solvers start from the caller's guess and stop at the relative residual
     ``tol`` = ||b - M x|| / ||b||; the residual reached is always reported.
     """
 
-    def __init__(self, name="amg", tol=1e-8, maxiter=1000, rebuild_slack=3, max_age=200):
+    def __init__(self, name="amg", tol=1e-8, maxiter=1000, rebuild_slack=None, max_age=200, krylov="gmres"):
         if name not in SOLVERS:
             raise ValueError(f"solver: unknown name {name!r}; allowed: {', '.join(SOLVERS)}")
+        if krylov not in AMG_KRYLOV:
+            raise ValueError(f"krylov: unknown name {krylov!r}; allowed: {', '.join(AMG_KRYLOV)}")
         self.name = name
+        self.krylov = krylov
+        if rebuild_slack is None:
+            rebuild_slack = 5 if krylov == "gmres" else 3
+        self._work = None
         self.tol = tol
         self.maxiter = maxiter
         self.rebuild_slack = rebuild_slack
@@ -291,14 +301,22 @@ class PressureSolver:
         hier, its0, age, _ = self.cache if not fresh else (None, 0, 0, True)
         if fresh:
             hier, age = self._build(m), 0
-        x, its, res = amg.bicgstab_amg(m, b, x0, hier, self.tol, self.maxiter, split)
+        x, its, res = self._krylov(m, b, x0, hier, split)
         if res > self.tol and not fresh:
             hier, age, fresh = self._build(m), 0, True
-            x, its, res = amg.bicgstab_amg(m, b, x0, hier, self.tol, self.maxiter, split)
+            x, its, res = self._krylov(m, b, x0, hier, split)
         if fresh:
             its0 = its
         self.cache = (hier, its0, age + 1, its > its0 + self.rebuild_slack)
         return x, its, res
+
+    def _krylov(self, m, b, x0, hier, split):
+        if self.krylov == "bicgstab":
+            return amg.bicgstab_amg(m, b, x0, hier, self.tol, self.maxiter, split)
+        n = m.shape[0]
+        if self._work is None or self._work[0].shape[1] != n:
+            self._work = amg.gmres_workspace(n)  # scratch only: never part of a checkpoint
+        return amg.gmres_amg(m, b, x0, hier, self.tol, self.maxiter, split, self._work)
 
     def solve(self, m, b, x0, split=None):
         """x of m x = b from the guess x0. ``split``: m's rows are already diagonal, lower, upper,

@@ -6,7 +6,7 @@ Every kernel is ``@njit(cache=True)``: the first process that calls one compiles
 for the whole solver on a 2-core 2 GHz machine, docs/benchmarks.md) and writes the machine code beside the source;
 later processes load it in a fraction of a second. Processes that start together before the cache
 exists (a sweep's workers, a parallel test run) each compile everything themselves. This command
-compiles once, in two processes side by side: the AMG-preconditioned BiCGSTAB in one, the SPH
+compiles once, in two processes side by side: the AMG-preconditioned GMRES and BiCGSTAB in one, the SPH
 operators, the wave tank and its gauges in the other. Run it after installing, or before a sweep on
 a fresh machine. Nothing here is a result: tiny cases, a few steps each.
 """
@@ -34,7 +34,9 @@ def warm_amg():
 
     m = _poisson(60, 40)
     b = np.ones(m.shape[0])
-    amg.bicgstab_amg(m, b, np.zeros_like(b), amg.build_hierarchy(m), tol=1e-6)
+    hier = amg.build_hierarchy(m)
+    amg.gmres_amg(m, b, np.zeros_like(b), hier, tol=1e-6)
+    amg.bicgstab_amg(m, b, np.zeros_like(b), hier, tol=1e-6)
 
 
 def warm_sph():
