@@ -10,6 +10,17 @@ import numpy as np
 
 
 @nb.njit(cache=True)
+def _max_displacement2(x, y, x0, y0):
+    """max_i |r_i - r0_i|^2, in one pass (numpy's four temporaries took 75 us twice a step)."""
+    m = 0.0
+    for i in range(x.size):
+        dx = x[i] - x0[i]
+        dy = y[i] - y0[i]
+        m = max(m, dx * dx + dy * dy)
+    return m
+
+
+@nb.njit(cache=True)
 def _bin(x, y, radius):
     n = x.size
     xmin = x.min()
@@ -99,5 +110,5 @@ class NeighbourList:
 
     def valid_for(self, x, y, support):
         """True if the list still holds every pair closer than ``support`` at positions x, y."""
-        d = np.sqrt((x - self.x_ref) ** 2 + (y - self.y_ref) ** 2).max()
+        d = np.sqrt(_max_displacement2(x, y, self.x_ref, self.y_ref))
         return 2.0 * d <= self.radius - support

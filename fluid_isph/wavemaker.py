@@ -81,6 +81,19 @@ def _tanh_sum(a, tb, b):
     return np.where(a < 0.0, small, np.tanh(a) + tb)
 
 
+def _sech2_scalar(z):
+    e = math.exp(-2.0 * abs(z))
+    return 4.0 * e / (1.0 + e) ** 2
+
+
+def _tanh_sum_scalar(a, tb, b):
+    """:func:`_tanh_sum` of one float, with the math module (numpy on one-element arrays cost
+    a tenth of a millisecond per call)."""
+    if a < 0.0:
+        return math.sinh(a + b) / (math.cosh(a) * math.cosh(b))
+    return math.tanh(a) + tb
+
+
 class _SolitaryPiston:
     """Common machinery: implicit trajectory, velocity, acceleration, timings.
 
@@ -219,6 +232,35 @@ class _SolitaryPiston:
         f = x - A * _tanh_sum(q * (b - x), T0, q * self.lam)
         return x - f / (1.0 + self.eps * _sech2(q * (b - x)))
 
+    def _solve_scalar(self, t):
+        """:meth:`_solve` for one time t >= 0, in floats: the same bracketed Newton iteration
+        (the tank solves one time a step; on one-element arrays that was 0.4 ms, 4 % of a
+        paper-case step)."""
+        A, T0, q, ql, eps = self._A, self._T0, self.q, self.q * self.lam, self.eps
+        b = self.c * t - self.lam
+        lo, hi = A * (T0 - 1.0), A * (T0 + 1.0)
+        x = A * _tanh_sum_scalar(q * (b - A * T0), T0, ql)
+        scale = max(2.0 * A, 1e-300)
+        for _ in range(100):
+            z = q * (b - x)
+            f = x - A * _tanh_sum_scalar(z, T0, ql)
+            if f > 0.0:
+                hi = min(hi, x)
+            elif f < 0.0:
+                lo = max(lo, x)
+            xn = x - f / (1.0 + eps * _sech2_scalar(z))
+            if xn < lo or xn > hi:
+                xn = 0.5 * (lo + hi)
+            step = abs(xn - x)
+            x = xn
+            if step <= 1e-14 * scale:
+                break
+        else:  # pragma: no cover - never observed
+            raise RuntimeError("paddle trajectory iteration did not converge")
+        z = q * (b - x)
+        f = x - A * _tanh_sum_scalar(z, T0, ql)
+        return x - f / (1.0 + eps * _sech2_scalar(z))
+
     def _theta(self, t):
         """Return (t array, active mask, X, theta) for input times."""
         t = np.asarray(t, dtype=float)
@@ -229,8 +271,8 @@ class _SolitaryPiston:
             # one solve (the same value; three were 3 % of a paper-case step)
             memo = self._memo
             if memo is None or memo[0] != float(ta):
-                memo = self._memo = (float(ta), self._solve(np.atleast_1d(ta)).reshape(()))
-            x = memo[1]
+                memo = self._memo = (float(ta), self._solve_scalar(float(ta)))
+            x = np.float64(memo[1])
         else:
             x = self._solve(np.atleast_1d(ta)).reshape(ta.shape)
         theta = self.q * (self.c * ta - x - self.lam)

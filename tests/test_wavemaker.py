@@ -253,7 +253,19 @@ def test_scalar_and_array_outputs():
     t = np.linspace(0, 2, 12).reshape(3, 4)
     assert p.position(t).shape == (3, 4)
     assert p.velocity(t).shape == (3, 4)
-    assert p.position(t)[1, 2] == p.position(float(t[1, 2]))
+    # one time is solved in floats (math), an array with numpy: the same iteration, to rounding
+    assert p.position(t)[1, 2] == pytest.approx(p.position(float(t[1, 2])), abs=1e-15 * p.stroke)
+
+
+def test_scalar_solve_is_the_array_solve_to_rounding(paddle):
+    t = np.linspace(0.0, 3 * paddle.duration, 1001)
+    xs = np.array([paddle.position(float(v)) for v in t])
+    assert np.max(np.abs(xs - paddle.position(t))) <= 1e-15 * paddle.stroke
+    A = paddle.H / (paddle.q * paddle.h)
+    r = xs - A * (np.tanh(paddle.q * (paddle.c * t - xs - paddle.lam)) + math.tanh(paddle.q * paddle.lam))
+    assert np.max(np.abs(r)) < 1e-12 * paddle.stroke
+    vs = np.array([paddle.velocity(float(v)) for v in t])
+    assert np.max(np.abs(vs - paddle.velocity(t))) <= 1e-14 * paddle.max_velocity
 
 
 @pytest.mark.parametrize("cls", [GoringPaddle, RayleighPaddle])
