@@ -35,7 +35,7 @@ COLUMNS = {
     "runup_over_h": ("1", "runup at the seawall over the still water depth, R/h (Eq. 19)"),
     "paddle_x": ("m", "wavemaker paddle displacement"),
     "ppe_residual": ("1", "relative residual of the pressure Poisson equation"),
-    "ppe_iterations": ("1", "iterations of the pressure Poisson solver"),
+    "ppe_iterations": ("1", "iterations of the pressure Poisson solver (GMRES iterations, one AMG V-cycle each, with the default amg solver)"),
 }
 #: columns of the implicit coupling scheme (after the fixed ones, before the gauges)
 COUPLING_COLUMNS = {

@@ -9,7 +9,7 @@ A piston paddle (Goring 1978 or the Rayleigh variant) at x = 0 makes the wave in
 * ``timeseries.csv``: ``t``, ``force_ratio`` (Eq. 14 force over rho g h^2 / 2, Eq. 15),
   ``runup_over_h`` (R/h, top of the connected water column at the wall above still water),
   ``paddle_x``, one ``eta_xX.XX`` column per gauge (elevation above still water [m]),
-  ``ppe_residual``, ``ppe_iterations``; flushed every 50 steps, so a crashed or
+  ``ppe_residual``, ``ppe_iterations`` (with the amg solver: GMRES iterations, one V-cycle each); flushed every 50 steps, so a crashed or
   interrupted run keeps what it computed;
 * with ``--snapshot-every S``: ``snapshots/particles_NNNN.vtu`` at t = 0, S, 2S, ... and the
   ParaView collection ``snapshots/particles.pvd`` (rewritten after every snapshot).
