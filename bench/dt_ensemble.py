@@ -106,7 +106,10 @@ def main(argv=None):
                     help="caps of the adaptive step [s], comma-separated, 'static' for the case's own cap (the static CFL step), "
                     f"'' for none (default {DEFAULT_CAPS})")
     ap.add_argument("--jobs", type=int, default=2, help="runs side by side, one numba thread each (default 2)")
-    ap.add_argument("--case-options", default="", help="extra options of the case command for every run")
+    ap.add_argument("--case-options", default="",
+                    help="extra options of the case command for every run, one string; a single flag needs "
+                    "'=' (--case-options=--shifting-near-surface), as argparse takes a separate value that "
+                    "starts with '-' and has no space for an option of its own")
     ap.add_argument("--out", type=Path, default=Path("runs/dt_ensemble"), help="run folders (default runs/dt_ensemble)")
     ap.add_argument("--count-stopped-after", type=float, default=None, metavar="T",
                     help="count a run that stopped on a fault (exit 2) in its group's statistics if it got past "
