@@ -35,6 +35,7 @@ GRADIENTS = ("symmetric", "corrected", "mps")  # fluid_isph.solver.GRADIENTS
 SURFACE_GRADIENTS = ("same", "corrected")  # fluid_isph.solver.SURFACE_GRADIENTS
 KERNELS = ("cubic", "wendland")  # fluid_isph.kernels.KERNELS
 DRY_RULES = ("full", "hydrostatic")  # fluid_isph.solver.DRY_RULES
+SURFACE_WALLS = ("all", "wet")  # fluid_isph.solver.SURFACE_WALLS
 PADDLES = ("goring", "rayleigh")  # fluid_isph.wavemaker.PADDLE_KINDS
 SCHEMES = ("explicit", "implicit")  # cosim.coupling
 ACCELERATIONS = ("constant", "aitken", "iqn-ils")  # cosim.coupling.ACCELERATIONS
@@ -44,7 +45,7 @@ ACCELERATIONS = ("constant", "aitken", "iqn-ils")  # cosim.coupling.ACCELERATION
 # defaults keeps its earlier sweep digest (cosim.sweep.scenario_digest)
 LATER_FLUID_KEYS = ("gradient", "shifting", "shifting_near_surface", "shifting_vfloor", "surface_offset", "kernel",
                     "density_relax", "dry_rule", "shifting_correct", "surface_gradient", "shifting_anticlump",
-                    "shifting_dt_ref")
+                    "shifting_dt_ref", "surface_walls")
 
 
 class ScenarioError(ValueError):
@@ -110,6 +111,7 @@ class FluidSection(_Section):
     surface_gradient: Literal[SURFACE_GRADIENTS] = "same"
     shifting_anticlump: float = Field(0.0, ge=0.0, le=1.0, allow_inf_nan=False)
     shifting_dt_ref: float = Field(0.0, ge=0.0, le=1.0, allow_inf_nan=False)
+    surface_walls: Literal[SURFACE_WALLS] = "all"
     surrogate: Optional[SurrogateSection] = None
 
 

@@ -285,6 +285,8 @@ class ImplicitCoupling(ExplicitCoupling):
                     self.fluid.restore(fluid_cp)
                     self.structure.set_state(fmu_cp)
                 out = self.fluid.step(guess[0], guess[1])
+                if k == 1:  # the later iterates keep this one's wet/dry wall particles (Solver.hold_wet_set)
+                    self.fluid.hold_wet_set()
                 self.structure.set_force(out["force"])
                 self.structure.do_step()
                 z = np.array(self.structure.outputs())
@@ -293,6 +295,7 @@ class ImplicitCoupling(ExplicitCoupling):
                     break
                 guess = acc.next(guess / s, z / s) * s
         finally:
+            self.fluid.release_wet_set()
             self.structure.free_state(fmu_cp)
         acc.end_window()
         self.prev = z_n

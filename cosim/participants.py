@@ -307,6 +307,13 @@ class FluidParticipant:
             raise SimulationError(f"step {self.n_step}: the wall force is {out['force']!r}")
         return out
 
+    def hold_wet_set(self):
+        """Hold the wet/dry set of the wall particles over a step's later iterates (implicit coupling)."""
+        self.tank.hold_wet_set()
+
+    def release_wet_set(self):
+        self.tank.release_wet_set()
+
     def checkpoint(self):
         return self.tank.checkpoint()
 

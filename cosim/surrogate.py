@@ -61,6 +61,7 @@ class WaveTankConfig:
     kernel: str = "cubic"
     density_relax: float = 0.0
     dry_rule: str = "full"
+    surface_walls: str = "all"
     shifting_correct: bool = False
     surface_gradient: str = "same"
     shifting_anticlump: float = 0.0
@@ -152,6 +153,12 @@ class WaveTank:
             "ppe_residual": 0.0,
             "ppe_iterations": 0,
         }
+
+    def hold_wet_set(self):
+        """No wall particles here: nothing to hold (fluid_isph.wavetank.WaveTank.hold_wet_set)."""
+
+    def release_wet_set(self):
+        """See :meth:`hold_wet_set`."""
 
     def checkpoint(self):
         return {"n_step": self.n_step, "t": self.t, "wall_x": self.wall_x, "wall_v": self.wall_v}

@@ -463,14 +463,17 @@ def _moments(i, x, y, vol, start, nbr, gx, gy, f):
 
 @nb.njit(cache=True, inline="always")
 def _difference_sums(i, phi, x, y, vol, start, nbr, gx, gy, use):
-    """B_i = -sum_j V_j grad W_ij (x) r_ij (as in :func:`_moments`) and the difference sum
-    sum_j V_j (phi_j - phi_i) grad_i W_ij, both over the neighbours with ``use[j]``."""
+    """B_i = -sum_j V_j grad W_ij (x) r_ij (as in :func:`_moments`), the difference sum
+    sum_j V_j (phi_j - phi_i) grad_i W_ij and S_i = sum_j V_j grad_i W_ij, all over the neighbours
+    with ``use[j]``: (B00, B01, B10, B11, diff_x, diff_y, S_x, S_y)."""
     b00 = 0.0
     b01 = 0.0
     b10 = 0.0
     b11 = 0.0
     sx = 0.0
     sy = 0.0
+    s0 = 0.0
+    s1 = 0.0
     for k in range(start[i], start[i + 1]):
         j = nbr[k]
         if not use[j]:
@@ -485,7 +488,9 @@ def _difference_sums(i, phi, x, y, vol, start, nbr, gx, gy, use):
         d = v * (phi[j] - phi[i])
         sx += d * gx[k]
         sy += d * gy[k]
-    return b00, b01, b10, b11, sx, sy
+        s0 += v * gx[k]
+        s1 += v * gy[k]
+    return b00, b01, b10, b11, sx, sy, s0, s1
 
 
 @nb.njit(cache=True, parallel=True)
@@ -500,7 +505,7 @@ def corrected_gradient(phi, x, y, vol, start, nbr, gx, gy, rows):
     every = np.ones(phi.size, np.bool_)
     for ii in nb.prange(rows.size):
         i = rows[ii]
-        b00, b01, b10, b11, sx, sy = _difference_sums(i, phi, x, y, vol, start, nbr, gx, gy, every)
+        b00, b01, b10, b11, sx, sy, _, _ = _difference_sums(i, phi, x, y, vol, start, nbr, gx, gy, every)
         det = b00 * b11 - b01 * b10
         if abs(det) > 1e-12:
             ox[i] = (b11 * sx - b01 * sy) / det
@@ -527,7 +532,7 @@ def surface_gradient(phi, x, y, vol, start, nbr, gx, gy, rows, use, lam_min, ox,
     done = 0
     for ii in range(rows.size):  # a few hundred surface rows: not worth the threads
         i = rows[ii]
-        b00, b01, b10, b11, sx, sy = _difference_sums(i, phi, x, y, vol, start, nbr, gx, gy, use)
+        b00, b01, b10, b11, sx, sy, _, _ = _difference_sums(i, phi, x, y, vol, start, nbr, gx, gy, use)
         m = 0.5 * (b01 + b10)
         lam = 0.5 * (b00 + b11) - np.sqrt(0.25 * (b00 - b11) ** 2 + m * m)
         det = b00 * b11 - b01 * b10
@@ -578,7 +583,7 @@ def laplacian_weights(x, y, vol, start, nbr, gx, gy, f, rows, schwaiger):
 
 
 @nb.njit(cache=True, parallel=True)
-def surface_weights(x, y, vol, start, nbr, gx, gy, f, rows, delta, a, diag, scale=1.0):
+def surface_weights(x, y, vol, start, nbr, gx, gy, rows, delta, a, diag, scale, use):
     """Free-surface rows of the PPE: p = 0 on the surface half a spacing outside the particle.
 
     The dynamic condition (zero pressure at the free surface) is imposed at
@@ -588,16 +593,23 @@ def surface_weights(x, y, vol, start, nbr, gx, gy, f, rows, delta, a, diag, scal
     normal or correction matrix fall back to the plain Dirichlet value p_i = 0 (Lee et al. 2008).
     The row is multiplied by ``scale`` (same solution; the solver passes 1/delta^2, the size of
     the Laplacian rows, see :class:`fluid_isph.solver.Solver`).
+
+    The moments, the normal and the weights run over the neighbours with ``use[j]``. With every
+    neighbour (``SolverConfig.surface_walls = "all"``) a dry wall particle (above the water, p = 0)
+    enters as a neighbour at zero pressure, so a surface particle next to the wall sees air inside
+    the wall as well as above the water, and the water at the contact line stays 13 % below
+    hydrostatic pressure (docs/validation.md, session 25). ``"wet"`` leaves the dry wall particles
+    out: they stand for air, which has no particles.
     """
     for ii in nb.prange(rows.size):
         i = rows[ii]
         diag[i] = -scale
-        b00, b01, b10, b11, s0, s1, _, _ = _moments(i, x, y, vol, start, nbr, gx, gy, f)
+        b00, b01, b10, b11, _, _, s0, s1 = _difference_sums(i, vol, x, y, vol, start, nbr, gx, gy, use)
         det = b00 * b11 - b01 * b10
         sn = np.sqrt(s0 * s0 + s1 * s1)
         ok = delta > 0.0 and sn > 0.0 and det > 0.25 * b00 * b11 and b00 > 0.0 and b11 > 0.0
         for k in range(start[i], start[i + 1]):
-            if ok:
+            if ok and use[nbr[k]]:
                 nx = -s0 / sn
                 ny = -s1 / sn
                 lgx = (b11 * gx[k] - b01 * gy[k]) / det

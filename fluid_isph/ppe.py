@@ -25,7 +25,7 @@ FLUID = 0
 
 @nb.njit(cache=True, parallel=True)
 def wall_extrapolation(vx, vy, x, y, p_prev, kind, nx, ny, ax, ay, gy, start, nbr, w, rho, dt, rows,
-                       dry_without_penalty=False):
+                       dry_without_penalty=False, hold=np.zeros(0, np.bool_)):
     """Per wall particle: Shepard sum sW_w = sum_f W_wf, Neumann constant c_w, and the
     Shepard-extrapolated fluid velocity (ghost velocity used in Eq. 12 so the wall adds
     no spurious source: the wall's kinematics enter once, through c_w).
@@ -42,6 +42,10 @@ def wall_extrapolation(vx, vy, x, y, p_prev, kind, nx, ny, ax, ay, gy, start, nb
     leaves the penalty out (the Shepard pressure plus the hydrostatic part only): a wall
     particle above the contact line is then dry however fast the corner's fluid moves toward
     the wall, instead of getting a penalty pressure that pushes that fluid down the wall.
+
+    A non-empty ``hold`` (one flag per particle) replaces the test: wet where ``hold`` is set
+    (if the particle has fluid neighbours), dry elsewhere. The implicit coupling holds the first
+    iterate's set over a step's later iterates (:meth:`fluid_isph.solver.Solver.hold_wet_set`).
     """
     n = x.size
     sw = np.zeros(n)
@@ -81,7 +85,7 @@ def wall_extrapolation(vx, vy, x, y, p_prev, kind, nx, ny, ax, ay, gy, start, nb
             gvx[i] = ux / s
             gvy[i] = uy / s
             c = rho * c / s
-            if q / s + (rho * ch / s if dry_without_penalty else c) >= 0.0:
+            if hold[i] if hold.size else q / s + (rho * ch / s if dry_without_penalty else c) >= 0.0:
                 sw[i] = s
                 cw[i] = c
         else:

@@ -75,6 +75,7 @@ SURFACE_GRADIENTS = ("same", "corrected")
 SURFACE_GRADIENT_LAM_MIN = 0.25
 SURFACE_BCS = ("offset", "dirichlet")
 DRY_RULES = ("full", "hydrostatic")
+SURFACE_WALLS = ("all", "wet")  # the wall neighbours of the free-surface rows (operators.surface_weights)
 SURFACE_ROW_SCALE = 1.0  # free-surface PPE rows are multiplied by this / delta^2 (Solver.step)
 CFL_MAX = 0.25
 VISCOUS_MAX = 0.125
@@ -144,6 +145,7 @@ class SolverConfig:
     u_ref: float = 0.0
     density_relax: float = 0.0
     dry_rule: str = "full"
+    surface_walls: str = "all"
 
     @property
     def h(self):
@@ -208,6 +210,8 @@ class SolverConfig:
             bad("density_relax", self.density_relax, "[0, 0.5] (fraction of the density error removed per step; 0 turns it off)")
         if self.dry_rule not in DRY_RULES:
             bad("dry_rule", self.dry_rule, ", ".join(DRY_RULES))
+        if self.surface_walls not in SURFACE_WALLS:
+            bad("surface_walls", self.surface_walls, ", ".join(SURFACE_WALLS))
         if not (0 < self.skin <= 1.0):
             bad("skin", self.skin, "(0, 1] (in units of h)")
         if self.maxiter < 1:
@@ -266,6 +270,8 @@ class Solver:
         self.wall_ay = np.zeros(particles.n)
         self.last = {}
         self.is_surface = np.zeros(particles.n, bool)
+        self.wet = np.zeros(particles.n, bool)  # the last step's wet wall particles (ppe.wall_extrapolation)
+        self._hold = np.zeros(0, np.bool_)  # the wet set held by hold_wet_set (empty: none)
         self._support = None  # the last step's pairs inside the kernel support (wall force)
         self.neighbours = None  # the neighbour list, kept while it holds every pair within 2h
         self.n_neighbour_builds = 0
@@ -274,6 +280,19 @@ class Solver:
         self.surface_corrected = 0
 
     # -- wall kinematics -------------------------------------------------------------
+    def hold_wet_set(self):
+        """Keep the wall particles' wet/dry set of the last step for the steps that follow, until
+        :meth:`release_wet_set`: the implicit coupling's later iterates of a step then see the set
+        of its first. Each flag is a switch in the step's equations; one wall particle at the
+        threshold that flipped between iterates made the fixed-point map a step function, and a
+        light wall's iteration stalled at 6e-6 against its tolerance of 1e-6
+        (tests/test_cosim_implicit.py, docs/validation.md, session 26)."""
+        self._hold = self.wet.copy()
+
+    def release_wet_set(self):
+        """Let every step decide its wet/dry set again (:meth:`hold_wet_set`)."""
+        self._hold = np.zeros(0, np.bool_)
+
     def set_wall_motion(self, name, disp, vel):
         """Prescribe a wall set's displacement (dx, dy) and velocity (vx, vy) for the end of the next step."""
         m = self.motions[name]
@@ -353,7 +372,8 @@ class Solver:
         surf = ops.free_surface(div_r, s_x, s_y, h, fr, cfg.fs_threshold, cfg.fs_normal)
         sw, cw, gvx, gvy = ppe.wall_extrapolation(P.vx, P.vy, P.x, P.y, P.p, P.kind, P.nx, P.ny, self.wall_ax,
                                                  self.wall_ay, -cfg.g, st, nb, w, rho, dt, self.wall_rows,
-                                                 cfg.dry_rule == "hydrostatic")
+                                                 cfg.dry_rule == "hydrostatic", self._hold)
+        self.wet = sw > 0.0
         ex, ey = P.vx.copy(), P.vy.copy()
         wr = self.wall_rows
         ex[wr] = gvx[wr]
@@ -368,7 +388,8 @@ class Solver:
             # rows over delta^2, the Laplacian rows' size: unscaled, one particle changing class
             # spoilt the AMG hierarchy that the next steps reuse (docs/benchmarks.md, session 7)
             scale = SURFACE_ROW_SCALE / (delta if delta > 0 else cfg.dr) ** 2
-            ops.surface_weights(P.x, P.y, P.vol, st, nb, gx, gy, f, srows, delta, a, diag0, scale)
+            in_rows = (P.kind == FLUID) | self.wet if cfg.surface_walls == "wet" else np.ones(P.n, np.bool_)
+            ops.surface_weights(P.x, P.y, P.vol, st, nb, gx, gy, srows, delta, a, diag0, scale, in_rows)
         src = rho * div_v / dt
         near = ops.near_surface(surf, nl.start, nl.nbr, fr) if (cfg.gradient == "mps" or cfg.shifting_near_surface
                                                       or cfg.density_relax > 0.0) else None

@@ -43,6 +43,7 @@ class WaveTankConfig:
     kernel: str = "cubic"
     density_relax: float = 0.0
     dry_rule: str = "full"
+    surface_walls: str = "all"
     solver: str = "amg"
     tol: float = 1e-8
     laplacian: str = "schwaiger"
@@ -76,7 +77,7 @@ class WaveTankConfig:
     def solver_config(self):
         u_ref = solitary_celerity(self.H, self.depth_eff)
         return SolverConfig(dr=self.dr, dt=self.dt, adaptive=self.adaptive, h_ratio=self.h_ratio, kernel=self.kernel,
-                            density_relax=self.density_relax, dry_rule=self.dry_rule, solver=self.solver, tol=self.tol,
+                            density_relax=self.density_relax, dry_rule=self.dry_rule, surface_walls=self.surface_walls, solver=self.solver, tol=self.tol,
                             laplacian=self.laplacian, shifting=self.shifting, u_ref=u_ref,
                             surface_offset=self.surface_offset, shifting_near_surface=self.shifting_near_surface,
                             shifting_vfloor=self.shifting_vfloor, shifting_anticlump=self.shifting_anticlump,
@@ -245,6 +246,13 @@ class WaveTank:
         return column_top(np.asarray(xg, float), dr, P.x[fr], P.y[fr], dr) - self.depth
 
     # -- checkpoint / restore (implicit coupling) -------------------------------------
+    def hold_wet_set(self):
+        """Keep the last step's wet wall particles for the next steps (Solver.hold_wet_set)."""
+        self.solver.hold_wet_set()
+
+    def release_wet_set(self):
+        self.solver.release_wet_set()
+
     def checkpoint(self):
         s, P = self.solver, self.P
         return TankState(

@@ -202,7 +202,7 @@ def test_examples_are_valid(tmp_path):
 
 def test_later_fluid_keys_reach_the_solver_and_leave_earlier_sweep_digests_unchanged():
     """[fluid] gradient / shifting / shifting_near_surface / shifting_vfloor / surface_offset (added
-    in session 7), kernel / density_relax / dry_rule (session 8) shifting_correct (session 14), surface_gradient (session 16), shifting_anticlump (session 19) and shifting_dt_ref (session 22) reach the solver's configuration. A scenario that leaves them at their defaults
+    in session 7), kernel / density_relax / dry_rule (session 8) shifting_correct (session 14), surface_gradient (session 16), shifting_anticlump (session 19), shifting_dt_ref (session 22) and surface_walls (session 26) reach the solver's configuration. A scenario that leaves them at their defaults
     keeps the sweep digest it had before they existed, so a resumed sweep does not rerun its
     completed cases: the value below was computed on commit 56a359c, before the keys."""
     from cosim.config import wave_tank_config
@@ -216,12 +216,12 @@ def test_later_fluid_keys_reach_the_solver_and_leave_earlier_sweep_digests_uncha
                                                  "surface_offset": 0.5, "kernel": "cubic", "density_relax": 0.0,
                                                  "dry_rule": "full", "shifting_correct": False,
                                                  "surface_gradient": "same", "shifting_anticlump": 0.0,
-                                                 "shifting_dt_ref": 0.0}}, Path("."))
+                                                 "shifting_dt_ref": 0.0, "surface_walls": "all"}}, Path("."))
     assert scenario_digest(explicit) == scenario_digest(sc)
     opts = {"gradient": "mps", "shifting": 1.0, "shifting_near_surface": True, "shifting_vfloor": 0.5,
             "surface_offset": 0.4, "kernel": "wendland", "density_relax": 0.05, "dry_rule": "hydrostatic",
             "shifting_correct": True, "surface_gradient": "corrected", "shifting_anticlump": 0.2,
-            "shifting_dt_ref": 5e-4}
+            "shifting_dt_ref": 5e-4, "surface_walls": "wet"}
     other = parse_scenario({**base, "fluid": {**base["fluid"], **opts}}, Path("."))
     assert scenario_digest(other) != scenario_digest(sc)
     solver_cfg = wave_tank_config(other).solver_config()
@@ -259,6 +259,6 @@ def test_scenario_choices_mirror_the_fluid_packages_own():
 
     assert c.SOLVERS == ppe.SOLVERS and c.LAPLACIANS == solver.LAPLACIANS
     assert c.GRADIENTS == solver.GRADIENTS and c.SURFACE_GRADIENTS == solver.SURFACE_GRADIENTS
-    assert c.DRY_RULES == solver.DRY_RULES
+    assert c.DRY_RULES == solver.DRY_RULES and c.SURFACE_WALLS == solver.SURFACE_WALLS
     assert c.KERNELS == tuple(kernels.KERNELS) and c.PADDLES == tuple(wavemaker.PADDLE_KINDS)
     assert c.MAX_WAVE_RATIO == theory.MAX_WAVE_RATIO

@@ -71,6 +71,7 @@ def read_csv(path):
     (["--shifting-dt-ref", "2"], "error: --shifting-dt-ref = 2.0 is not allowed; allowed range [0, 1] s (0 = off)"),
     (["--kernel", "quintic"], "error: --kernel = 'quintic' is not allowed; allowed: cubic, wendland"),
     (["--dry-rule", "wet"], "error: --dry-rule = 'wet' is not allowed; allowed: full, hydrostatic"),
+    (["--surface-walls", "dry"], "error: --surface-walls = 'dry' is not allowed; allowed: all, wet"),
     (["--density-relax", "0.6"], "error: --density-relax = 0.6 is not allowed; allowed range [0, 0.5] (0 = off)"),
     (["--snapshot-every", "-0.1"],
      "error: --snapshot-every = -0.1 is not allowed; it must be a finite number >= 0 (0 = no snapshots)"),
@@ -113,10 +114,12 @@ def test_scheme_options_reach_the_solver(tmp_path):
     assert (sc.gradient, sc.shifting, sc.shifting_near_surface, sc.shifting_vfloor, sc.shifting_correct) == (
         "symmetric", 2.0, False, 0.0, False)
     assert (sc.kernel, sc.density_relax, sc.h_ratio, sc.dry_rule, sc.surface_gradient, sc.shifting_anticlump,
-            sc.shifting_dt_ref) == ("cubic", 0.0, 1.2, "full", "same", 0.0, 0.0)
+            sc.shifting_dt_ref, sc.surface_walls) == ("cubic", 0.0, 1.2, "full", "same", 0.0, 0.0, "all")
     sc = fixed_wall.make_config(args_for(["--kernel", "wendland", "--h-ratio", "1.6", "--density-relax", "0.05",
-                                          "--dry-rule", "hydrostatic"], tmp_path)).solver_config()
-    assert (sc.kernel, sc.density_relax, sc.h_ratio, sc.dry_rule) == ("wendland", 0.05, 1.6, "hydrostatic")
+                                          "--dry-rule", "hydrostatic", "--surface-walls", "wet"],
+                                         tmp_path)).solver_config()
+    assert (sc.kernel, sc.density_relax, sc.h_ratio, sc.dry_rule, sc.surface_walls) == (
+        "wendland", 0.05, 1.6, "hydrostatic", "wet")
 
 
 def test_too_short_tank_warns_once(capsys, tmp_path):

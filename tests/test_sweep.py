@@ -143,7 +143,7 @@ colour = "red"
         "[sweep.set] 'fluid.dtt' is not a scenario key: [fluid] has no key 'dtt'; its keys are: model, dr, dt, "
         "h_ratio, solver, tol, laplacian, gradient, shifting, shifting_near_surface, shifting_vfloor, "
         "surface_offset, kernel, density_relax, dry_rule, shifting_correct, surface_gradient, shifting_anticlump, "
-        "shifting_dt_ref, surrogate"]
+        "shifting_dt_ref, surface_walls, surrogate"]
     sweep.write_text(sweep.read_text().replace('colour = "red"\n', "").replace('"fluid.dtt"', '"fluid.dt"'))
     with pytest.raises(SweepError) as e:
         load_sweep(sweep)

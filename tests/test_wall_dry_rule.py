@@ -25,9 +25,10 @@ def _one_pair(fluid_xy, fluid_v, p_fluid=0.0):
     p_prev = np.array([0.0, p_fluid])
     rows = np.array([0], np.int64)
 
-    def sw(rule):
+    def sw(rule, hold=None):
+        held = () if hold is None else (np.array([hold, False]),)
         s, c, _, _ = ppe.wall_extrapolation(vx, vy, x, y, p_prev, kind, nx, ny, zero, zero, -G, start, nbr, w, RHO, DT,
-                                            rows, rule)
+                                            rows, rule, *held)
         return s[0], c[0]
     return sw
 
@@ -48,6 +49,15 @@ def test_submerged_wall_is_wet_under_both_rules_with_the_same_pressure_constant(
     full, hyd = sw(False), sw(True)
     assert full[0] > 0.0 and full == hyd
     assert full[1] == pytest.approx(RHO * (G * 0.02 + 0.3 * 0.01 / DT))
+
+
+def test_a_held_set_overrides_the_test_both_ways():
+    # Solver.hold_wet_set: the implicit coupling's later iterates keep the first iterate's set
+    dry = _one_pair((0.0, 0.0), (0.3, 0.0))  # dry by the hydrostatic rule (first test above)
+    wet = _one_pair((0.0, 0.03), (0.3, 0.0), p_fluid=50.0)
+    assert dry(True) == (0.0, 0.0) and dry(True, hold=True) == dry(False)  # held wet: the rule's own s, c
+    assert wet(False)[0] > 0.0 and wet(False, hold=False) == (0.0, 0.0)  # held dry
+    assert wet(False, hold=True) == wet(False)
 
 
 def test_dry_rule_names_are_checked():

@@ -37,7 +37,7 @@ from tqdm import tqdm
 from ..diagnostics import smoothed_max
 from ..kernels import KERNELS
 from ..ppe import SOLVERS
-from ..solver import DRY_RULES, GRADIENTS, LAPLACIANS, SURFACE_GRADIENTS, SimulationError
+from ..solver import DRY_RULES, GRADIENTS, LAPLACIANS, SURFACE_GRADIENTS, SURFACE_WALLS, SimulationError
 from ..tank import check_layers, check_positive
 from ..theory import check_wave_ratio, su_mirie_runup
 from ..wavemaker import DEFAULT_START_FRACTION, PADDLE_KINDS, TankTooShortWarning
@@ -112,6 +112,9 @@ def parser():
     ap.add_argument("--dry-rule", default="full",
                     help=f"wet/dry test of the wall particles: {', '.join(DRY_RULES)} (default full: the extrapolated "
                     "pressure with the penalty; hydrostatic: without it, so walls above the contact line stay dry)")
+    ap.add_argument("--surface-walls", default="all",
+                    help=f"wall neighbours of the free-surface rows: {', '.join(SURFACE_WALLS)} (default all: dry wall "
+                    "particles count as neighbours at p = 0; wet: they are left out, as air)")
     ap.add_argument("--gauges", default=DEFAULT_GAUGES,
                     help="surface gauge positions x1,x2,... [m], each in (0, length); 'none' for no gauge "
                     f"(default {DEFAULT_GAUGES})")
@@ -173,6 +176,8 @@ def make_config(args):
         raise ValueError(f"--kernel = {args.kernel!r} is not allowed; allowed: {', '.join(KERNELS)}")
     if args.dry_rule not in DRY_RULES:
         raise ValueError(f"--dry-rule = {args.dry_rule!r} is not allowed; allowed: {', '.join(DRY_RULES)}")
+    if args.surface_walls not in SURFACE_WALLS:
+        raise ValueError(f"--surface-walls = {args.surface_walls!r} is not allowed; allowed: {', '.join(SURFACE_WALLS)}")
     if not (0.0 <= args.density_relax <= 0.5):
         raise ValueError(f"--density-relax = {args.density_relax!r} is not allowed; allowed range [0, 0.5] (0 = off)")
     if not (math.isfinite(args.snapshot_every) and args.snapshot_every >= 0):
@@ -198,7 +203,7 @@ def make_config(args):
         shifting_correct=args.shifting_correct, shifting_dt_ref=args.shifting_dt_ref,
         shifting_vfloor=args.shifting_vfloor, shifting_anticlump=args.shifting_anticlump, kernel=args.kernel,
         density_relax=args.density_relax,
-        dry_rule=args.dry_rule,
+        dry_rule=args.dry_rule, surface_walls=args.surface_walls,
     )
     if auto:
         lim, why = cfg.solver_config().dt_limit()
