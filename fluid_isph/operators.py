@@ -604,6 +604,7 @@ def surface_weights(x, y, vol, start, nbr, gx, gy, rows, delta, a, diag, scale, 
     for ii in nb.prange(rows.size):
         i = rows[ii]
         diag[i] = -scale
+        # B_i and S_i only: the difference sum of the phi passed (vol) is not used
         b00, b01, b10, b11, _, _, s0, s1 = _difference_sums(i, vol, x, y, vol, start, nbr, gx, gy, use)
         det = b00 * b11 - b01 * b10
         sn = np.sqrt(s0 * s0 + s1 * s1)

@@ -77,7 +77,8 @@ class WaveTankConfig:
     def solver_config(self):
         u_ref = solitary_celerity(self.H, self.depth_eff)
         return SolverConfig(dr=self.dr, dt=self.dt, adaptive=self.adaptive, h_ratio=self.h_ratio, kernel=self.kernel,
-                            density_relax=self.density_relax, dry_rule=self.dry_rule, surface_walls=self.surface_walls, solver=self.solver, tol=self.tol,
+                            density_relax=self.density_relax, dry_rule=self.dry_rule,
+                            surface_walls=self.surface_walls, solver=self.solver, tol=self.tol,
                             laplacian=self.laplacian, shifting=self.shifting, u_ref=u_ref,
                             surface_offset=self.surface_offset, shifting_near_surface=self.shifting_near_surface,
                             shifting_vfloor=self.shifting_vfloor, shifting_anticlump=self.shifting_anticlump,

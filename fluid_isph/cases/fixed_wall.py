@@ -177,7 +177,8 @@ def make_config(args):
     if args.dry_rule not in DRY_RULES:
         raise ValueError(f"--dry-rule = {args.dry_rule!r} is not allowed; allowed: {', '.join(DRY_RULES)}")
     if args.surface_walls not in SURFACE_WALLS:
-        raise ValueError(f"--surface-walls = {args.surface_walls!r} is not allowed; allowed: {', '.join(SURFACE_WALLS)}")
+        raise ValueError(f"--surface-walls = {args.surface_walls!r} is not allowed; "
+                         f"allowed: {', '.join(SURFACE_WALLS)}")
     if not (0.0 <= args.density_relax <= 0.5):
         raise ValueError(f"--density-relax = {args.density_relax!r} is not allowed; allowed range [0, 0.5] (0 = off)")
     if not (math.isfinite(args.snapshot_every) and args.snapshot_every >= 0):
